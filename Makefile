@@ -1,0 +1,40 @@
+# beetleleg_gen -- make test | make sweep | make derive | make audit | make bench
+# Each target creates .venv and installs the project into it when missing.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+OUT    ?= out
+
+.PHONY: all test sweep derive derive-check audit bench clean
+
+all: test
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test,derive,report]'
+	@touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+derive: $(STAMP)
+	$(PY) -m derive
+
+derive-check: $(STAMP)
+	$(PY) -m derive --check
+
+sweep: $(STAMP)
+	$(PY) -m beetleleg_gen.sweep --out $(OUT)/sweep
+
+audit: $(STAMP)
+	$(PY) -m beetleleg_gen.audit --out $(OUT)/audit
+
+bench: $(STAMP)
+	$(PY) -m beetleleg_gen.bench --out $(OUT)/bench
+
+clean:
+	rm -rf $(OUT) .pytest_cache
+	find . -name __pycache__ -not -path './$(VENV)/*' -prune -exec rm -rf {} +

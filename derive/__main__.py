@@ -1,0 +1,49 @@
+"""``python -m derive``: regenerate generated/ from derive/models/*.toml.
+
+Exit status 0 on success; a malformed spec prints one line and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from derive.codegen import GENERATED_DIR, render_all, write_generated
+from derive.spec import SpecError, load_spec, model_paths
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m derive", description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true",
+                    help="do not write; exit 1 if generated/ differs from a fresh generation")
+    ap.add_argument("specs", nargs="*", help="spec files (default: derive/models/*.toml)")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    try:
+        specs = [load_spec(p) for p in (args.specs or model_paths())]
+        files = render_all(specs)
+    except (SpecError, ValueError) as exc:
+        print(f"derive: error: {exc}", file=sys.stderr)
+        return 2
+    if args.check:
+        stale = [n for n, t in files.items()
+                 if not (GENERATED_DIR / n).exists() or (GENERATED_DIR / n).read_text(encoding="utf-8") != t]
+        extra = [p.name for p in GENERATED_DIR.glob("*.py") if p.name not in files]
+        if stale or extra:
+            print(f"derive: generated/ is stale: {', '.join(stale + extra)} (run `make derive`)", file=sys.stderr)
+            return 1
+        print(f"derive: generated/ is up to date ({len(files)} files)")
+        return 0
+    if args.specs:
+        print("derive: error: give no spec files when writing generated/ (it holds every model)", file=sys.stderr)
+        return 2
+    changed = write_generated(GENERATED_DIR, files)
+    dt = time.perf_counter() - t0
+    print(f"derive: {len(files)} files in generated/, {len(changed)} changed ({dt:.1f} s)"
+          + (f": {', '.join(changed)}" if changed else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,392 @@
+"""Code generation: render a model's equations into a numba kernel module.
+
+One function does the work, in SymForce's order: build the template context
+from the derived equations (:func:`kernel_context`), render it with jinja2
+(``StrictUndefined``: a missing variable is an error), and write the result
+only where it changed (:func:`write_generated`). Each generated file says it is
+generated, from which spec and templates, carries a hash of all its inputs and
+the operation count of each kernel.
+
+Examples
+--------
+>>> from derive.spec import load_spec, MODELS_DIR
+>>> src = render_model(load_spec(MODELS_DIR / "two_link.toml"))
+>>> src.splitlines()[1]
+'GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.'
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jinja2
+import sympy as sp
+
+from derive.equations import EquationsOfMotion
+from derive.printer import NumbaPrinter, TrigBasis
+from derive.spec import Spec, load_spec, model_paths
+
+__all__ = [
+    "CodegenConfig",
+    "GENERATED_DIR",
+    "TEMPLATE_DIR",
+    "inputs_hash",
+    "kernel_context",
+    "render_model",
+    "render_all",
+    "write_generated",
+]
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED_DIR = ROOT / "generated"
+TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+MODEL_TEMPLATE = "model.py.jinja"
+INIT_TEMPLATE = "init.py.jinja"
+
+
+@dataclass(frozen=True)
+class CodegenConfig:
+    """Options of the numba backend.
+
+    Attributes
+    ----------
+    cache : bool
+        ``@njit(cache=True)``: compiled kernels are cached on disk, so a second
+        process does not compile again.
+    fastmath : bool
+        ``fastmath`` for the kernels. Off: results stay bit-reproducible.
+    event_xtol_s : float
+        Absolute tolerance (s) of the stop-time root finder inside the last step.
+    event_maxiter : int
+        Iteration cap of that root finder.
+    """
+
+    cache: bool = True
+    fastmath: bool = False
+    event_xtol_s: float = 1e-14
+    event_maxiter: int = 200
+
+
+@dataclass
+class Kernel:
+    """One generated function: its signature, docstring, body and op count."""
+
+    name: str
+    args: str
+    doc: str
+    body: list[str]
+    ops: str = ""
+    returns: str = ""
+    extra: list[str] = field(default_factory=list)
+
+
+def inputs_hash(spec: Spec) -> str:
+    """sha256 over everything a generated file depends on.
+
+    The spec's text, the templates, the source of the derivation package and
+    the sympy version: change any and the checked-in file is stale.
+    """
+    h = hashlib.sha256()
+    h.update(spec.text_sha256.encode())
+    for path in sorted(TEMPLATE_DIR.glob("*.jinja")) + sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    h.update(sp.__version__.encode())
+    return h.hexdigest()
+
+
+class _Emitter:
+    """Turns lists of ``(target, expression)`` into CSE'd lines of code."""
+
+    def __init__(self, eom: EquationsOfMotion):
+        ch = eom.chain
+        self.eom = eom
+        self.n = ch.n
+        self.basis = TrigBasis(ch.q)
+        self.printer = NumbaPrinter()
+        self.params = {p.symbol: k for k, p in enumerate(ch.params)}
+
+    def _inputs(self, state: str):
+        """Code reading each input symbol, for ``state`` = ``"y"`` or ``"q"``."""
+        ch = self.eom.chain
+        n = self.n
+        code = {}
+        for i in range(n):
+            code[ch.q[i]] = f"y[{i}]" if state == "y" else f"q[{i}]"
+            code[ch.qd[i]] = f"y[{n + i}]" if state == "y" else f"qd[{i}]"
+            code[self.eom.tau[i]] = f"tau[{i}]"
+        for s, k in self.params.items():
+            code[s] = f"p[{k}]"
+        return code
+
+    def block(self, outputs, state: str = "y", trig: bool = True, extra_inputs=None):
+        """Lines assigning each target, sharing common subexpressions.
+
+        Returns
+        -------
+        lines : list of str
+        ops : str
+            ``sympy.count_ops`` of the emitted expressions, by kind.
+        """
+        exprs = [self.basis.rewrite(e) if trig else sp.sympify(e) for _, e in outputs]
+        repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="canonical")
+        used = set()
+        for _, e in repl:
+            used |= e.free_symbols
+        for e in reduced:
+            used |= e.free_symbols
+        code = self._inputs(state)
+        if extra_inputs:
+            code.update(extra_inputs)
+        lines = []
+        ordered = sorted((s for s in used if s in code), key=lambda s: (code[s][0], code[s]))
+        for s in ordered:
+            if s in self.basis.index and trig and not any(s in e.free_symbols for e in reduced) \
+                    and not any(s in e.free_symbols for _, e in repl):
+                continue
+            lines.append(f"{s.name} = {code[s]}")
+        if trig:
+            angle_code = {a: code[a] for a in self.basis.angles}
+            lines += self.basis.prologue(used, angle_code)
+        for s, e in repl:
+            lines.append(f"{s.name} = {self.printer.doprint(e)}")
+        for (target, _), e in zip(outputs, reduced):
+            lines.append(f"{target} = {self.printer.doprint(e)}")
+        ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
+        return lines, _ops_text(ops)
+
+    def solve(self, size: int, matrix_names, rhs_names, out_names):
+        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals."""
+        A = sp.Matrix(size, size, lambda i, j: sp.Symbol(matrix_names[min(i, j)][max(i, j)]))
+        b = sp.Matrix([sp.Symbol(nm) for nm in rhs_names])
+        x = A.LUsolve(b)
+        repl, reduced = sp.cse(list(x), symbols=sp.numbered_symbols("z"), order="canonical")
+        lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
+        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, reduced)]
+        ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
+        return lines, _ops_text(ops)
+
+
+def _ops_text(visual) -> str:
+    if visual == 0:
+        return "0"
+    terms = []
+    for term in sp.Add.make_args(visual):
+        coeff, sym = term.as_coeff_Mul()
+        terms.append((str(sym), int(coeff)))
+    return ", ".join(f"{count} {name.lower()}" for name, count in sorted(terms))
+
+
+def _angle_wrap(code: str) -> str:
+    return f"math.atan2(math.sin({code}), math.cos({code}))"
+
+
+def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
+    """Everything the model template needs, derived from ``spec``."""
+    config = config or CodegenConfig()
+    eom = EquationsOfMotion.from_spec(spec)
+    ch = eom.chain
+    n = ch.n
+    em = _Emitter(eom)
+    kernels: list[Kernel] = []
+    ijs = [(i, j) for i in range(n) for j in range(i, n)]
+    mnames = [[f"M{min(i, j)}{max(i, j)}" for j in range(n)] for i in range(n)]
+
+    # -- M, C, G, energy, kinematics -----------------------------------------
+    lines, ops = em.block([(f"M[{i}, {j}]", eom.M[i, j]) for i, j in ijs], state="q")
+    lines += [f"M[{j}, {i}] = M[{i}, {j}]" for i, j in ijs if i != j]
+    kernels.append(Kernel("mass_matrix", "q, p", "Mass matrix M(q), g*cm^2.",
+                          [f"M = np.empty(({n}, {n}))"] + lines, ops, "M"))
+    lines, ops = em.block([(f"C[{i}]", eom.C[i]) for i in range(n)], state="q")
+    kernels.append(Kernel("velocity_terms", "q, qd, p",
+                          "Velocity-product (Coriolis/centrifugal) terms C(q, qdot), dyne*cm.",
+                          [f"C = np.empty({n})"] + lines, ops, "C"))
+    lines, ops = em.block([(f"G[{i}]", eom.G[i]) for i in range(n)], state="q")
+    kernels.append(Kernel("gravity_terms", "q, p", "Gravity terms G(q) = dP/dq, dyne*cm.",
+                          [f"G = np.empty({n})"] + lines, ops, "G"))
+    lines, ops = em.block([("E", eom.energy)], state="y")
+    kernels.append(Kernel("energy", "y, p", "Total energy K + P of state y, erg (g*cm^2/s^2).",
+                          lines, ops, "E"))
+    bx, by = ch.body_position
+    lines, ops = em.block([("out[0]", bx), ("out[1]", by)], state="q")
+    kernels.append(Kernel("body_position", "q, p",
+                          "Body centre of mass (x, y) relative to the foot, cm.",
+                          ["out = np.empty(2)"] + lines, ops, "out"))
+    vx, vy = ch.body_velocity
+    lines, ops = em.block([("out[0]", vx), ("out[1]", vy)], state="y")
+    kernels.append(Kernel("body_velocity", "y, p",
+                          "Body centre-of-mass velocity (vx, vy) of state y, cm/s (thesis A.5).",
+                          ["out = np.empty(2)"] + lines, ops, "out"))
+    outs = []
+    for k, (px, py) in enumerate(ch.joint_positions[1:], start=1):
+        outs += [(f"out[{k}, 0]", px), (f"out[{k}, 1]", py)]
+    lines, ops = em.block(outs, state="q")
+    kernels.append(Kernel("joint_positions", "q, p",
+                          "Foot, then the end of each link: array (n+1, 2), cm.",
+                          [f"out = np.zeros(({n + 1}, 2))"] + lines, ops, "out"))
+
+    # -- initial pose (A.1 / A.2) -----------------------------------------------
+    pose = eom.initial_pose
+    xin = {pose.x: "x_cm", pose.y: "y_cm"}
+    outs = [("d", pose.d)] + [(f"a{i}", a) for i, a in enumerate(pose.angles)]
+    lines, ops = em.block(outs, state="q", trig=False, extra_inputs=xin)
+    body = [f"q = np.full({n}, np.nan)"] + lines + [
+        f"if not (d > 0.0 and d <= l1 + l2 and d >= abs(l1 - l2)):",
+        "    return q",
+    ] + [f"q[{i}] = {_angle_wrap(f'a{i}')}" for i in range(n)]
+    kernels.append(Kernel(
+        "initial_angles", "x_cm, y_cm, p",
+        "Joint angles (rad, wrapped to (-pi, pi]) with the body at (x_cm, y_cm) from the foot\n"
+        "    (thesis A.1/A.2); all NaN when the pose does not exist (foot-hip distance d\n"
+        "    outside [|l1 - l2|, l1 + l2]).",
+        body, ops, "q"))
+
+    # -- right-hand sides ---------------------------------------------------------
+    ns = 2 * n
+    forcing = eom.forcing()
+    outs = [(mnames[i][j], eom.M[i, j]) for i, j in ijs]
+    outs += [(f"b{i}", forcing[i]) for i in range(n)]
+    outs += [("aux[1]", bx), ("aux[2]", by)]
+    lines, ops = em.block(outs, state="y")
+    sol, sops = em.solve(n, mnames, [f"b{i}" for i in range(n)], [f"dy[{n + i}]" for i in range(n)])
+    body = lines + sol + [f"dy[{i}] = y[{n + i}]" for i in range(n)] + ["aux[0] = 0.0"]
+    kernels.append(Kernel(
+        "eval_free", "y, p, tau, dy, aux",
+        "All joints free: dy = f(y) for torques tau; aux = [0, body x (cm), body y (cm)].",
+        body, f"{ops}; solve: {sops}", ""))
+
+    locked = eom.locked
+    if locked is not None:
+        free, M_rr, b_r, M_jr, h_j = eom.locked_system()
+        r = len(free)
+        rn = [[f"M{min(a, b)}{max(a, b)}" for b in range(r)] for a in range(r)]
+        outs = [(rn[a][b], M_rr[a, b]) for a in range(r) for b in range(a, r)]
+        outs += [(f"b{a}", b_r[a]) for a in range(r)]
+        outs += [(f"Mj{a}", M_jr[0, a]) for a in range(r)]
+        outs += [("hj", h_j), ("aux[1]", bx), ("aux[2]", by)]
+        lines, ops = em.block(outs, state="y")
+        sol, sops = em.solve(r, rn, [f"b{a}" for a in range(r)], [f"a{a}" for a in range(r)])
+        body = lines + sol
+        for a, i in enumerate(free):
+            body += [f"dy[{i}] = y[{n + i}]", f"dy[{n + i}] = a{a}"]
+        body += [f"dy[{locked}] = 0.0", f"dy[{n + locked}] = 0.0",
+                 "aux[0] = " + " + ".join([f"Mj{a}*a{a}" for a in range(r)] + ["hj"])]
+        kernels.append(Kernel(
+            "eval_locked", "y, p, tau, dy, aux",
+            f"Joint {locked + 1} locked (its rate must be 0 in y): dy = f(y);\n"
+            f"    aux = [torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)].",
+            body, f"{ops}; solve: {sops}", ""))
+
+    joints = spec.joints
+    stop_names = []
+    for j in joints:
+        i = joints.index(j) + 1
+        stop_names += [f"theta{i}_min", f"theta{i}_max"]
+    stop_names.append("body_height")
+    if locked is not None:
+        stop_names += [f"joint{locked + 1}_slip"] * 2
+    stops_default = []
+    for j in joints:
+        if j.limits_deg is None:
+            stops_default += [-math.inf, math.inf]
+        else:
+            stops_default += [math.radians(j.limits_deg[0]), math.radians(j.limits_deg[1])]
+    stops_default.append(spec.min_height_mm / 10.0)
+
+    return {
+        "spec": spec,
+        "spec_path": spec.path,
+        "model_template": MODEL_TEMPLATE,
+        "inputs_hash": inputs_hash(spec),
+        "sympy_version": sp.__version__,
+        "config": config,
+        "n": n,
+        "n_state": ns,
+        "params": ch.params,
+        "coordinates": [j.coordinate for j in joints],
+        "traj_rates": ["d" + j.coordinate for j in joints],
+        "joint_names": [j.name for j in joints],
+        "joint_modes": [j.mode for j in joints],
+        "driven": [i for i, j in enumerate(joints) if j.mode == "driven"],
+        "locked": -1 if locked is None else locked,
+        "friction_default": (joints[locked].friction_default if locked is not None else math.nan),
+        "stop_names": stop_names,
+        "stops_default": stops_default,
+        "n_con": len(stop_names),
+        "link_names": [lk.name for lk in spec.links],
+        "mass_names": [m.name for m in spec.masses],
+        "kernels": kernels,
+        "run_modes": ["free"] + (["locked"] if locked is not None else []),
+        "repr": _literal,
+        "has_friction": locked is not None,
+    }
+
+
+def _literal(x) -> str:
+    """A float literal that round-trips (``inf``/``nan`` as ``math.inf``/``math.nan``)."""
+    if isinstance(x, float):
+        if math.isnan(x):
+            return "math.nan"
+        if math.isinf(x):
+            return "math.inf" if x > 0 else "-math.inf"
+        return repr(x)
+    return repr(x)
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        autoescape=False,
+    )
+    env.filters["py"] = _literal
+    env.filters["pytuple"] = lambda xs: "(" + "".join(_literal(x) + ", " for x in xs).rstrip(" ") + ")" \
+        if len(xs) == 1 else "(" + ", ".join(_literal(x) for x in xs) + ")"
+    return env
+
+
+def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
+    """Source of the generated kernel module of ``spec``."""
+    return _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config))
+
+
+def render_all(specs=None, config: CodegenConfig | None = None) -> dict[str, str]:
+    """``{file name: source}`` for every spec plus the package ``__init__.py``."""
+    specs = specs if specs is not None else [load_spec(p) for p in model_paths()]
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"two specs share a model name: {sorted(names)}")
+    files = {f"{s.module_name}.py": render_model(s, config) for s in specs}
+    files["__init__.py"] = _environment().get_template(INIT_TEMPLATE).render(
+        models=sorted((s.name, s.module_name, s.title) for s in specs), template=INIT_TEMPLATE)
+    return dict(sorted(files.items()))
+
+
+def write_generated(out_dir: Path = GENERATED_DIR, files: dict[str, str] | None = None) -> list[str]:
+    """Write the rendered files; return the names of those that changed.
+
+    Files are written to a temporary name then renamed, so an interrupted
+    run leaves no half-written module; stale ``*.py`` files are removed.
+    """
+    files = files if files is not None else render_all()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    changed = []
+    for name, text in files.items():
+        path = out_dir / name
+        if path.exists() and path.read_text(encoding="utf-8") == text:
+            continue
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+        changed.append(name)
+    for path in sorted(out_dir.glob("*.py")):
+        if path.name not in files:
+            path.unlink()
+            changed.append(path.name)
+    return changed

@@ -1,0 +1,158 @@
+"""Code printing for the numba backend: a sympy code printer and a trigonometric basis.
+
+:class:`NumbaPrinter` is a plain ``PythonCodePrinter`` that writes ``math``
+calls, exact rationals as float literals and small integer powers as products.
+
+:class:`TrigBasis` rewrites ``sin``/``cos`` of a joint angle or of a contiguous
+sum of joint angles (``theta1 + theta2``) as symbols ``s1``, ``c12`` ... and
+emits the code that computes them: one ``math.sin``/``math.cos`` per joint
+angle, angle sums by the addition identities. No trigonometric function is
+evaluated twice in a kernel.
+
+Examples
+--------
+>>> import sympy as sp
+>>> t1, t2 = sp.symbols("theta1 theta2", real=True)
+>>> basis = TrigBasis([t1, t2])
+>>> e = basis.rewrite(sp.cos(t1 + t2) * sp.sin(t2))
+>>> e
+c12*s2
+>>> for line in basis.prologue(e.free_symbols, {t1: "q[0]", t2: "q[1]"}):
+...     print(line)
+s1 = math.sin(q[0])
+c1 = math.cos(q[0])
+s2 = math.sin(q[1])
+c2 = math.cos(q[1])
+c12 = c1*c2 - s1*s2
+>>> NumbaPrinter().doprint(sp.Rational(1, 4) * t1**2)
+'(0.25)*theta1*theta1'
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.pycode import PythonCodePrinter
+
+__all__ = ["NumbaPrinter", "TrigBasis"]
+
+
+class NumbaPrinter(PythonCodePrinter):
+    """Python code for ``@njit`` functions: ``math.*`` calls, float literals, no ``**2``."""
+
+    def _print_Rational(self, expr):
+        return repr(float(expr.p) / float(expr.q))
+
+    def _print_Half(self, expr):
+        return "0.5"
+
+    def _print_Integer(self, expr):
+        return f"{int(expr)}.0" if abs(int(expr)) < 2**53 else super()._print_Integer(expr)
+
+    def _print_Pow(self, expr, rational=False):
+        base, exp = expr.as_base_exp()
+        if exp.is_Integer and 2 <= int(exp) <= 4:
+            b = self.parenthesize(base, PRECEDENCE["Mul"], strict=True)
+            return "*".join([b] * int(exp))
+        if exp.is_Integer and -4 <= int(exp) <= -1:
+            b = self.parenthesize(base, PRECEDENCE["Mul"], strict=True)
+            return "1.0/(" + "*".join([b] * -int(exp)) + ")"
+        if exp == sp.S.Half:
+            return f"math.sqrt({self._print(base)})"
+        return super()._print_Pow(expr, rational=rational)
+
+
+class TrigBasis:
+    """Symbols for the sines and cosines of joint angles and their contiguous sums.
+
+    Parameters
+    ----------
+    angles : sequence of sympy.Symbol
+        The joint angles, in chain order.
+    """
+
+    def __init__(self, angles):
+        self.angles = list(angles)
+        self.index = {a: i for i, a in enumerate(self.angles)}
+        self._sym: dict[tuple[str, int, int], sp.Symbol] = {}
+
+    def symbol(self, kind: str, a: int, b: int) -> sp.Symbol:
+        """Symbol for ``sin``/``cos`` (kind ``s``/``c``) of ``theta_a + ... + theta_b`` (0-based)."""
+        key = (kind, a, b)
+        if key not in self._sym:
+            name = kind + "".join(str(i + 1) for i in range(a, b + 1))
+            self._sym[key] = sp.Symbol(name, real=True)
+        return self._sym[key]
+
+    def _range(self, arg):
+        terms = sp.Add.make_args(arg)
+        idx = []
+        for t in terms:
+            if t not in self.index:
+                return None
+            idx.append(self.index[t])
+        idx.sort()
+        if idx != list(range(idx[0], idx[-1] + 1)):
+            return None
+        return idx[0], idx[-1]
+
+    def rewrite(self, expr: sp.Expr) -> sp.Expr:
+        """Replace every ``sin``/``cos`` of an angle sum by its basis symbol.
+
+        Arguments that are not a contiguous sum of joint angles are first
+        expanded with the addition identities.
+        """
+        def repl(fn):
+            def inner(arg):
+                r = self._range(arg)
+                if r is not None:
+                    return self.symbol("s" if fn is sp.sin else "c", *r)
+                expanded = sp.expand_trig(fn(arg))
+                if expanded == fn(arg):
+                    raise ValueError(f"cannot express {fn(arg)} in joint-angle sines and cosines")
+                return self.rewrite(expanded)
+            return inner
+
+        return expr.replace(sp.sin, repl(sp.sin)).replace(sp.cos, repl(sp.cos))
+
+    def _needed(self, used) -> list[tuple[str, int, int]]:
+        """All basis entries needed to compute ``used``, in evaluation order.
+
+        ``s_(a..b)`` needs ``s``, ``c`` of ``a..b-1`` and of ``b``: intermediate
+        sums get both, the requested entries only what is used.
+        """
+        by_symbol = {s: k for k, s in self._sym.items()}
+        requested = {by_symbol[s] for s in used if s in by_symbol}
+        both: set[tuple[int, int]] = set()
+        for _, a, b in requested:
+            for b2 in range(a, b):
+                both.add((a, b2))
+            for b2 in range(a + 1, b + 1):
+                both.add((b2, b2))
+        entries = requested | {(k, a, b) for a, b in both for k in "sc"}
+        return sorted(entries, key=lambda e: (e[2] - e[1], e[1], e[0] != "s"))
+
+    def prologue(self, used, angle_code: dict) -> list[str]:
+        """Lines computing the basis symbols in ``used``.
+
+        Parameters
+        ----------
+        used : iterable of sympy.Symbol
+            Symbols appearing in the code to be emitted.
+        angle_code : dict
+            ``{angle symbol: code}`` reading each joint angle (``"y[0]"``).
+        """
+        lines = []
+        for kind, a, b in self._needed(set(used)):
+            name = self.symbol(kind, a, b).name
+            if a == b:
+                fn = "math.sin" if kind == "s" else "math.cos"
+                lines.append(f"{name} = {fn}({angle_code[self.angles[a]]})")
+                continue
+            sp_, cp_ = self.symbol("s", a, b - 1).name, self.symbol("c", a, b - 1).name
+            sb, cb = self.symbol("s", b, b).name, self.symbol("c", b, b).name
+            if kind == "s":
+                lines.append(f"{name} = {sp_}*{cb} + {cp_}*{sb}")
+            else:
+                lines.append(f"{name} = {cp_}*{cb} - {sp_}*{sb}")
+        return lines

@@ -1,0 +1,33 @@
+"""beetleleg_gen: planar leg models derived, audited and simulated fast.
+
+The runtime side of the pipeline spec -> symbolic model -> audit -> code
+generation -> kernels -> runtime. It imports the numba kernels that
+``make derive`` writes into ``generated/`` (no sympy at run time).
+Names are imported lazily, so ``python -m beetleleg_gen.simulate`` runs its
+module once.
+
+>>> from beetleleg_gen import simulate
+>>> r = simulate("three-link", 6, 8, 1400, friction=10)
+>>> r.stop_reason
+'joint3_slip'
+"""
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+_EXPORTS = {
+    "InputError": "beetleleg_gen.errors",
+    "Model": "beetleleg_gen.kernels",
+    "get_model": "beetleleg_gen.kernels",
+    "model_names": "beetleleg_gen.kernels",
+    "RunResult": "beetleleg_gen.simulate",
+    "simulate": "beetleleg_gen.simulate",
+}
+__all__ = sorted(_EXPORTS) + ["__version__"]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'beetleleg_gen' has no attribute {name!r}")

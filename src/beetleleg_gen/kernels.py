@@ -1,0 +1,192 @@
+"""The generated kernel modules, loaded and wrapped with their metadata.
+
+Each model of ``generated/`` (installed as :mod:`beetleleg_gen.generated`) is
+one module of numba functions; :class:`Model` adds what a caller needs around
+them: parameter vectors with validated overrides, the initial state from a
+body position (mm), the stop limits. No sympy is imported here.
+
+Examples
+--------
+>>> m = get_model("two-link")
+>>> m.param_names
+('l1_cm', 'l2_cm', 'm1_g', 'm2_g', 'g_cm_s2')
+>>> [round(a, 3) for a in m.initial_angles_deg(6.0, 8.0)]
+[124.47, 52.765]
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from types import ModuleType
+
+import numpy as np
+
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.generated import MODELS
+
+__all__ = ["Model", "get_model", "model_names", "check_finite"]
+
+
+def model_names() -> list[str]:
+    """Names of the generated models (``two-link``, ``three-link`` ...)."""
+    return sorted(MODELS)
+
+
+def check_finite(name: str, value, *, positive: bool = False, nonnegative: bool = False,
+                 allow_inf: bool = False) -> float:
+    """Validate one number from a user; raise :class:`InputError` naming it otherwise."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} = {value!r} is not a number") from None
+    if math.isnan(x):
+        raise InputError(f"{name} = nan is not allowed: give a finite number")
+    if math.isinf(x) and not (allow_inf and x > 0):
+        raise InputError(f"{name} = {x} is not allowed: give a finite number")
+    if positive and not x > 0:
+        raise InputError(f"{name} = {x:g} must be > 0")
+    if nonnegative and not x >= 0:
+        raise InputError(f"{name} = {x:g} must be >= 0")
+    return x
+
+
+@dataclass(frozen=True)
+class Model:
+    """A generated model and its metadata.
+
+    Attributes
+    ----------
+    name : str
+        Model name, as in its spec (``two-link``).
+    module : module
+        The generated kernel module.
+    """
+
+    name: str
+    module: ModuleType
+
+    # -- metadata --------------------------------------------------------
+    @property
+    def title(self) -> str:
+        return self.module.TITLE
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.module.N_JOINTS
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return self.module.PARAM_NAMES
+
+    @property
+    def stop_reasons(self) -> tuple[str, ...]:
+        return self.module.STOP_REASONS
+
+    @property
+    def friction_joint(self) -> int:
+        """Index of the joint held by friction, or -1."""
+        return self.module.FRICTION_JOINT
+
+    @property
+    def friction_default(self) -> float:
+        """Default friction torque t_f of that joint, dyne*cm (NaN when none)."""
+        return self.module.FRICTION_DEFAULT
+
+    @property
+    def driven(self) -> tuple[int, ...]:
+        return self.module.DRIVEN_JOINTS
+
+    # -- inputs ------------------------------------------------------------
+    def params(self, overrides: dict | None = None) -> np.ndarray:
+        """Parameter vector (cgs), the spec's defaults with ``overrides`` by name applied.
+
+        Raises
+        ------
+        InputError
+            For an unknown name or a value that is not finite and > 0.
+        """
+        p = self.module.DEFAULT_PARAMS.copy()
+        for key, value in (overrides or {}).items():
+            if key not in self.param_names:
+                raise InputError(f"unknown parameter {key!r} for model {self.name}; "
+                                 f"allowed: {', '.join(self.param_names)}")
+            p[self.param_names.index(key)] = check_finite(key, value, positive=True)
+        return p
+
+    def torques(self, torque) -> np.ndarray:
+        """Joint torque vector: ``torque`` (dyne*cm) on each driven joint, 0 elsewhere."""
+        tau = np.zeros(self.n)
+        values = np.atleast_1d(np.asarray(torque, dtype=float)) if not np.isscalar(torque) else [torque]
+        if len(values) == 1:
+            values = list(values) * len(self.driven)
+        if len(values) != len(self.driven):
+            raise InputError(f"torque needs {len(self.driven)} values for model {self.name}, got {len(values)}")
+        for j, v in zip(self.driven, values):
+            tau[j] = check_finite("torque", v)
+        return tau
+
+    def initial_angles(self, x_mm: float, y_mm: float, params: np.ndarray | None = None) -> np.ndarray:
+        """Joint angles (rad) with the body at (x_mm, y_mm) from the foot (thesis A.1/A.2).
+
+        Raises
+        ------
+        InputError
+            When no pose of this leg puts the body there, or it starts outside
+            a joint limit or at/below the ground.
+        """
+        x = check_finite("x_mm", x_mm)
+        y = check_finite("y_mm", y_mm)
+        p = self.module.DEFAULT_PARAMS if params is None else params
+        q = self.module.initial_angles(x / 10.0, y / 10.0, p)
+        if np.isnan(q).any():
+            l1, l2 = p[0] * 10, p[1] * 10
+            extra = sum(p[k] * 10 for k in range(2, self.n))
+            d = math.hypot(x, y) - extra
+            raise InputError(
+                f"body position ({x:g}, {y:g}) mm is out of reach of the {self.name} leg: the foot-hip "
+                f"distance is {d:.3g} mm, allowed [{abs(l1 - l2):.3g}, {l1 + l2:.3g}] mm")
+        stops = self.module.STOPS
+        for i in range(self.n):
+            lo, hi = stops[2 * i], stops[2 * i + 1]
+            if not lo < q[i] < hi:
+                raise InputError(
+                    f"body position ({x:g}, {y:g}) mm starts with theta{i + 1} = {math.degrees(q[i]):.2f} deg, "
+                    f"outside its limits [{math.degrees(lo):g}, {math.degrees(hi):g}] deg")
+        if not y / 10.0 > stops[2 * self.n]:
+            raise InputError(f"y_mm = {y:g} must be above the ground (> {stops[2 * self.n] * 10:g} mm)")
+        return q
+
+    def initial_angles_deg(self, x_mm: float, y_mm: float) -> list[float]:
+        """:meth:`initial_angles` in degrees, as a list."""
+        return [math.degrees(a) for a in self.initial_angles(x_mm, y_mm)]
+
+    def initial_state(self, x_mm: float, y_mm: float, params: np.ndarray | None = None) -> np.ndarray:
+        """State at rest with the body at (x_mm, y_mm): ``[q, 0]``."""
+        return np.concatenate([self.initial_angles(x_mm, y_mm, params), np.zeros(self.n)])
+
+    def run_mode(self, frictionless: bool) -> str:
+        """``locked`` for a model with a friction joint (unless frictionless), else ``free``."""
+        return "locked" if self.friction_joint >= 0 and not frictionless else "free"
+
+    def kernel(self, name: str):
+        """A generated function by name."""
+        return getattr(self.module, name)
+
+
+@lru_cache(maxsize=None)
+def get_model(name: str) -> Model:
+    """The generated model called ``name``.
+
+    Raises
+    ------
+    InputError
+        For a name that is not a generated model.
+    """
+    if name not in MODELS:
+        raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names())}")
+    module = importlib.import_module(f"beetleleg_gen.generated.{MODELS[name][0]}")
+    return Model(name, module)

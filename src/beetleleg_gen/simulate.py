@@ -1,0 +1,285 @@
+"""Single runs: from a body position and a knee torque to the thesis's table quantities.
+
+A run starts from rest with the body at (x, y) mm from the foot, applies a
+constant torque T2 at the knee, integrates with fixed-step RK4 and stops when
+a constraint fires -- a joint angle leaves its limits, the body reaches the
+ground, or (three-link) the torque needed to hold joint 3 exceeds the friction
+torque t_f. The stop is located inside the last step. Reported as in the
+thesis (ch. 2.3): time of travel (ms), xtravel and ytravel (mm) of the body's
+centre of mass.
+
+Command line::
+
+    python -m beetleleg_gen.simulate --model two-link --x-mm 6 --y-mm 8 --torque 1450 --json
+
+Examples
+--------
+>>> r = simulate("two-link", 6, 8, 1450)
+>>> r.stop_reason, round(r.time_ms, 2)
+('theta2_max', 52.5)
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from beetleleg_gen.cli import ArgumentParser, run_cli
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
+
+__all__ = ["RunResult", "simulate", "run_kernel_inputs", "main"]
+
+#: default fixed RK4 step (ms)
+DEFAULT_STEP_MS = 0.1
+#: a run that has not stopped by then ends with stop_reason "max_time" (ms)
+DEFAULT_T_MAX_MS = 2000.0
+MAX_STEP_MS = 10.0
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Outcome of one run. Lengths in mm, times in ms, torques in dyne*cm (g*cm^2/s^2).
+
+    Attributes
+    ----------
+    time_ms : float
+        Time of travel: from rest to the stop.
+    xtravel_mm, ytravel_mm : float
+        The body's displacement from start to stop (thesis ch. 2.3).
+    stop_reason : str
+        Which constraint stopped the run (``theta2_max``, ``joint3_slip``, ...).
+    final_state : tuple of float
+        Joint angles (rad) and rates (rad/s) at the stop.
+    trajectory : numpy.ndarray or None
+        Rows of ``trajectory_columns`` when asked for.
+    """
+
+    model: str
+    x_mm: float
+    y_mm: float
+    T2: float
+    t_f: float | None
+    frictionless: bool
+    step_ms: float
+    time_ms: float
+    xtravel_mm: float
+    ytravel_mm: float
+    stop_reason: str
+    steps: int
+    initial_angles_deg: tuple[float, ...]
+    final_angles_deg: tuple[float, ...]
+    final_state: tuple[float, ...]
+    final_body_velocity_cm_s: tuple[float, float]
+    hold_torque_end: float | None
+    trajectory: np.ndarray | None = None
+    trajectory_columns: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        """JSON-ready fields (no trajectory)."""
+        d = asdict(self)
+        d.pop("trajectory")
+        d.pop("trajectory_columns")
+        for k, v in d.items():
+            if isinstance(v, float) and not math.isfinite(v):
+                d[k] = str(v)
+        return d
+
+
+def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=None,
+                      frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
+                      t_max_ms: float = DEFAULT_T_MAX_MS, params: dict | None = None):
+    """Validate a run's inputs and turn them into the run kernel's arguments.
+
+    Returns
+    -------
+    mode : str
+        ``free`` or ``locked``.
+    y0, p, tau : numpy.ndarray
+        Initial state, parameters, joint torques (cgs).
+    t_f : float
+        Friction torque (dyne*cm), ``inf`` when no joint is held by friction.
+    h_s, t_max_s : float
+    """
+    h = check_finite("step_ms", step_ms, positive=True)
+    if h > MAX_STEP_MS:
+        raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
+    t_max = check_finite("t_max_ms", t_max_ms, positive=True)
+    p = model.params(params)
+    tau = model.torques(torque)
+    mode = model.run_mode(frictionless)
+    if mode == "locked":
+        t_f = model.friction_default if friction is None else check_finite(
+            "friction", friction, nonnegative=True, allow_inf=True)
+    else:
+        if friction is not None and model.friction_joint < 0:
+            raise InputError(f"friction applies to a joint held by friction; model {model.name} has none")
+        if friction is not None and frictionless:
+            raise InputError("give either friction or frictionless, not both")
+        t_f = math.inf
+    y0 = model.initial_state(x_mm, y_mm, p)
+    return mode, y0, p, tau, t_f, h / 1000.0, t_max / 1000.0
+
+
+def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
+             *, frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
+             t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
+             params: dict | None = None) -> RunResult:
+    """Run one case from rest.
+
+    Parameters
+    ----------
+    model : str or Model
+        ``two-link`` or ``three-link`` (see :func:`beetleleg_gen.kernels.model_names`).
+    x_mm, y_mm : float
+        Body centre of mass relative to the foot, mm.
+    torque : float
+        Constant knee torque T2, dyne*cm (g*cm^2/s^2).
+    friction : float, optional
+        Friction torque t_f at the joint held by friction, dyne*cm (``inf``:
+        never slips). Default: the spec's (10 for the three-link model).
+    frictionless : bool
+        Let that joint turn freely instead (no friction, no stop on slip).
+    step_ms : float
+        Fixed RK4 step, ms.
+    t_max_ms : float
+        Give up after this long (stop reason ``max_time``), ms.
+    trajectory : bool
+        Record every step.
+    params : dict, optional
+        Overrides of the model's parameters by name (cgs: ``l1_cm``, ``m2_g`` ...).
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    InputError
+        Bad input: out-of-reach position, NaN, a non-positive step, ...
+    """
+    m = model if isinstance(model, Model) else get_model(model)
+    mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
+        m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params)
+    run = m.kernel(f"run_{mode}")
+    ncol = len(m.module.TRAJ_COLUMNS)
+    y_end = np.empty(2 * m.n)
+    out = np.empty(len(m.module.OUT_FIELDS))
+    run(y0, p, tau, t_f, m.module.STOPS, h, t_max, np.empty((0, ncol)), y_end, out)
+    traj = None
+    if trajectory:
+        rows = int(out[6]) + 2
+        buf = np.empty((rows, ncol))
+        run(y0, p, tau, t_f, m.module.STOPS, h, t_max, buf, y_end, out)
+        traj = buf[: int(out[7])].copy()
+    v = m.kernel("body_velocity")(y_end, p)
+    locked = mode == "locked"
+    return RunResult(
+        model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
+        t_f=float(t_f) if m.friction_joint >= 0 and locked else None, frictionless=bool(frictionless),
+        step_ms=float(step_ms), time_ms=out[1] * 1e3,
+        xtravel_mm=(out[4] - out[2]) * 10.0, ytravel_mm=(out[5] - out[3]) * 10.0,
+        stop_reason=m.stop_reasons[int(out[0])], steps=int(out[6]),
+        initial_angles_deg=tuple(math.degrees(a) for a in y0[: m.n]),
+        final_angles_deg=tuple(math.degrees(a) for a in y_end[: m.n]),
+        final_state=tuple(float(v_) for v_ in y_end),
+        final_body_velocity_cm_s=(float(v[0]), float(v[1])),
+        hold_torque_end=float(out[8]) if locked else None,
+        trajectory=traj, trajectory_columns=tuple(m.module.TRAJ_COLUMNS) if trajectory else (),
+    )
+
+
+def write_trajectory_csv(result: RunResult, path: str | Path) -> None:
+    """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically."""
+    if result.trajectory is None:
+        raise InputError("this result has no trajectory: run with trajectory=True")
+    m = get_model(result.model)
+    n = m.n
+    path = Path(path)
+    header = (["t_ms"] + [f"theta{i + 1}_deg" for i in range(n)] + [f"dtheta{i + 1}_rad_s" for i in range(n)]
+              + ["body_x_mm", "body_y_mm", "hold_torque_dyne_cm"])
+    tr = result.trajectory
+    cols = [tr[:, 0] * 1e3] + [np.degrees(tr[:, 1 + i]) for i in range(n)] \
+        + [tr[:, 1 + n + i] for i in range(n)] + [tr[:, 2 * n + 1] * 10, tr[:, 2 * n + 2] * 10, tr[:, 2 * n + 3]]
+    data = np.column_stack(cols)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"cannot write trajectory {path}: folder {parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=".traj-", suffix=".csv", dir=parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(header)
+            for row in data:
+                w.writerow([repr(float(x)) for x in row])
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"cannot write trajectory {path}: {exc.strerror}") from None
+
+
+def _parse_param(text: str) -> tuple[str, float]:
+    if "=" not in text:
+        raise InputError(f"--param {text!r} must be NAME=VALUE")
+    k, v = text.split("=", 1)
+    return k.strip(), check_finite(k.strip(), v, positive=True)
+
+
+def build_parser() -> ArgumentParser:
+    ap = ArgumentParser(
+        prog="python -m beetleleg_gen.simulate",
+        description="Run one case of a leg model from rest and report the thesis's table quantities "
+                    "(time of travel, xtravel, ytravel).",
+    )
+    ap.add_argument("--model", required=True, choices=model_names(), help="which model")
+    ap.add_argument("--x-mm", type=float, required=True, help="body centre of mass, mm forward of the foot")
+    ap.add_argument("--y-mm", type=float, required=True, help="body centre of mass, mm above the foot")
+    ap.add_argument("--torque", type=float, required=True, help="knee torque T2, dyne*cm (g*cm^2/s^2)")
+    ap.add_argument("--friction", type=float, default=None,
+                    help="friction torque t_f at joint 3, dyne*cm ('inf': never slips; default 10)")
+    ap.add_argument("--frictionless", action="store_true",
+                    help="let joint 3 turn freely (no friction, no slip stop)")
+    ap.add_argument("--step-ms", type=float, default=DEFAULT_STEP_MS, help="RK4 step, ms (default 0.1)")
+    ap.add_argument("--t-max-ms", type=float, default=DEFAULT_T_MAX_MS,
+                    help="stop with 'max_time' after this long, ms (default 2000)")
+    ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a model parameter (cgs), e.g. l1_cm=1.04; repeatable")
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--trajectory", metavar="FILE.csv", help="write the body's trajectory as CSV")
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    params = dict(_parse_param(t) for t in args.param)
+    r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
+                 frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
+                 trajectory=bool(args.trajectory), params=params)
+    if args.trajectory:
+        write_trajectory_csv(r, args.trajectory)
+    if args.json:
+        print(json.dumps(r.to_dict(), sort_keys=True))
+    else:
+        tf = "" if r.t_f is None else f", t_f = {r.t_f:g}"
+        print(f"{r.model} from ({r.x_mm:g}, {r.y_mm:g}) mm, T2 = {r.T2:g} dyne*cm{tf}, h = {r.step_ms:g} ms")
+        print(f"  stop reason     {r.stop_reason}")
+        print(f"  time of travel  {r.time_ms:.3f} ms")
+        print(f"  xtravel         {r.xtravel_mm:.4f} mm")
+        print(f"  ytravel         {r.ytravel_mm:.4f} mm")
+        print("  angles (deg)    " + ", ".join(f"{a:.2f}" for a in r.initial_angles_deg)
+              + " -> " + ", ".join(f"{a:.2f}" for a in r.final_angles_deg))
+        if args.trajectory:
+            print(f"  trajectory      {args.trajectory} ({len(r.trajectory)} rows)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli("python -m beetleleg_gen.simulate", main))
