@@ -15,7 +15,7 @@ Examples
 >>> ch.joint_positions[2][0]
 l1*cos(theta1) - l2*cos(theta1 + theta2)
 >>> ch.P
-g*(m1*l1*sin(theta1) + m2*(l1*sin(theta1) - l2*sin(theta1 + theta2)))
+g*(l1*m1*sin(theta1) + m2*(l1*sin(theta1) - l2*sin(theta1 + theta2)))
 """
 
 from __future__ import annotations

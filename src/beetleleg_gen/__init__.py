@@ -4,9 +4,10 @@ The runtime side of the pipeline spec -> symbolic model -> audit -> code
 generation -> kernels -> runtime. It imports the numba kernels that
 ``make derive`` writes into ``generated/`` (no sympy at run time).
 Names are imported lazily, so ``python -m beetleleg_gen.simulate`` runs its
-module once.
+module once. ``beetleleg_gen.simulate`` is the module of single runs (and
+its command line); its function of the same name runs one case:
 
->>> from beetleleg_gen import simulate
+>>> from beetleleg_gen.simulate import simulate
 >>> r = simulate("three-link", 6, 8, 1400, friction=10)
 >>> r.stop_reason
 'joint3_slip'
@@ -22,7 +23,6 @@ _EXPORTS = {
     "get_model": "beetleleg_gen.kernels",
     "model_names": "beetleleg_gen.kernels",
     "RunResult": "beetleleg_gen.simulate",
-    "simulate": "beetleleg_gen.simulate",
 }
 __all__ = sorted(_EXPORTS) + ["__version__"]
 

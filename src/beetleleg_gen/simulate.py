@@ -185,8 +185,8 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
         t_f=float(t_f) if m.friction_joint >= 0 and locked else None, frictionless=bool(frictionless),
-        step_ms=float(step_ms), time_ms=out[1] * 1e3,
-        xtravel_mm=(out[4] - out[2]) * 10.0, ytravel_mm=(out[5] - out[3]) * 10.0,
+        step_ms=float(step_ms), time_ms=float(out[1] * 1e3),
+        xtravel_mm=float((out[4] - out[2]) * 10.0), ytravel_mm=float((out[5] - out[3]) * 10.0),
         stop_reason=m.stop_reasons[int(out[0])], steps=int(out[6]),
         initial_angles_deg=tuple(math.degrees(a) for a in y0[: m.n]),
         final_angles_deg=tuple(math.degrees(a) for a in y_end[: m.n]),

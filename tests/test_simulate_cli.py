@@ -1,0 +1,67 @@
+"""The simulate command line: JSON keys, trajectory file, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from tests.conftest import run_cli
+
+SIM = ("-m", "beetleleg_gen.simulate")
+
+
+def test_json_output_has_the_table_quantities():
+    r = run_cli(*SIM, "--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1450", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    for key in ("time_ms", "xtravel_mm", "ytravel_mm", "stop_reason"):
+        assert key in d
+    assert d["stop_reason"] == "theta2_max"
+
+
+def test_trajectory_csv_is_written(tmp_path):
+    out = tmp_path / "traj.csv"
+    r = run_cli(*SIM, "--model", "three-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400",
+                "--friction", "10", "--trajectory", str(out))
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert rows[0]["t_ms"] == "0.0" and float(rows[0]["body_x_mm"]) == pytest.approx(6.0)
+    assert len(rows) > 100
+    assert not [p for p in tmp_path.iterdir() if p.name != "traj.csv"]   # no temp file left behind
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--model", "two-link", "--x-mm", "30", "--y-mm", "8", "--torque", "1400"], "out of reach"),
+    (["--model", "two-link", "--x-mm", "nan", "--y-mm", "8", "--torque", "1400"], "x_mm = nan"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "inf"], "torque = inf"),
+    (["--model", "four-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400"], "invalid choice: 'four-link'"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "l1_cm=-1"],
+     "l1_cm = -1 must be > 0"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "m2_g=0"],
+     "m2_g = 0 must be > 0"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "colour=1"],
+     "unknown parameter 'colour'"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--step-ms", "0"],
+     "step_ms = 0 must be > 0"),
+    (["--model", "three-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--friction", "-5"],
+     "friction = -5 must be >= 0"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--friction", "10"],
+     "has none"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "-8", "--torque", "1400"], "y_mm"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8"], "--torque"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, needle, tmp_path):
+    r = run_cli(*SIM, *args, "--trajectory", str(tmp_path / "t.csv"))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_unwritable_trajectory_path_is_an_error(tmp_path):
+    r = run_cli(*SIM, "--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400",
+                "--trajectory", str(tmp_path / "missing" / "t.csv"))
+    assert r.returncode == 2 and "does not exist" in r.stderr and "Traceback" not in r.stderr
