@@ -32,6 +32,7 @@ from derive.spec import Spec, load_spec, model_paths
 __all__ = [
     "CodegenConfig",
     "GENERATED_DIR",
+    "GENERATOR_SOURCES",
     "TEMPLATE_DIR",
     "inputs_hash",
     "kernel_context",
@@ -83,15 +84,21 @@ class Kernel:
     extra: list[str] = field(default_factory=list)
 
 
+#: the modules of derive/ that shape the generated code (the audit, cross-checks and CLI do not)
+GENERATOR_SOURCES = ("spec.py", "chain.py", "equations.py", "printer.py", "codegen.py")
+
+
 def inputs_hash(spec: Spec) -> str:
     """sha256 over everything a generated file depends on.
 
-    The spec's text, the templates, the source of the derivation package and
-    the sympy version: change any and the checked-in file is stale.
+    The spec's text, the templates, the derivation modules that produce the
+    code (:data:`GENERATOR_SOURCES`) and the sympy version: change any and the
+    checked-in file is stale.
     """
     h = hashlib.sha256()
     h.update(spec.text_sha256.encode())
-    for path in sorted(TEMPLATE_DIR.glob("*.jinja")) + sorted(Path(__file__).parent.glob("*.py")):
+    here = Path(__file__).parent
+    for path in sorted(TEMPLATE_DIR.glob("*.jinja")) + [here / name for name in GENERATOR_SOURCES]:
         h.update(path.name.encode())
         h.update(path.read_bytes())
     h.update(sp.__version__.encode())

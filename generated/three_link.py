@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 586804f86aaf6acd70c8079ceb80d81841fe5384d6e7fd370be39b3397a91021 (spec, templates, derive/*.py, sympy 1.14.0)
+Inputs:    sha256 bac26c6c0ed7d6d3cead4526a490d3a9026dcbb8ffcb07a92442201deb3a285f (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -13,18 +13,20 @@ State y (length 6): [theta1, theta2, theta3, dtheta1, dtheta2, dtheta3]
 Parameters p: [l1_cm, l2_cm, l3_cm, m1_g, m2_g, m3_g, g_cm_s2]
 Torques tau (length 3): applied torque on each joint's coordinate.
 Stop constraints (STOP_REASONS[1:]): theta1_min, theta1_max, theta2_min, theta2_max, theta3_min, theta3_max, body_height, joint3_slip, joint3_slip.
+Batch kernels (initial_states, run_batch_*, tune_*) loop over cases with numba
+prange, each case running the single-case kernel on its own buffers.
 """
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '586804f86aaf6acd70c8079ceb80d81841fe5384d6e7fd370be39b3397a91021'
+INPUTS_SHA256 = 'bac26c6c0ed7d6d3cead4526a490d3a9026dcbb8ffcb07a92442201deb3a285f'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -53,6 +55,14 @@ OUT_FIELDS = ("reason", "t_end_s", "x_start_cm", "y_start_cm", "x_end_cm", "y_en
 TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'theta3', 'dtheta1', 'dtheta2', 'dtheta3', 'body_x_cm', 'body_y_cm', 'hold_torque')
 N_AUX = 3
 N_CON = 9
+#: status codes of initial_states(): why a body position gives no starting pose
+INIT_STATUS = ("ok", "unreachable", "theta1_limit", "theta2_limit", "theta3_limit", "below_ground")
+#: status codes of tune_*(): ok (|ytravel| <= tol), no_bracket (no sign change on the grid),
+#: jump (ytravel changes sign between torques a few ulps apart: no zero), t2_tol (converged
+#: on T2 only), maxiter, nan (a run gave a non-finite ytravel)
+TUNE_STATUS = ("ok", "no_bracket", "jump", "t2_tol", "maxiter", "nan")
+#: the fields tune_*() writes per position, then OUT_FIELDS of the run at T2
+TUNE_FIELDS = ("status", "T2", "T2_lo", "T2_hi", "ytravel_lo_mm", "ytravel_hi_mm", "reason_lo", "reason_hi", "T2_closest", "ytravel_closest_mm", "T2_stops_at_start", "runs", "iterations", "scan_reason_changes") + OUT_FIELDS
 
 
 @njit(cache=True, fastmath=False)
@@ -875,3 +885,583 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     out[6] = steps
     out[7] = nrow
     out[8] = aux[0]
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def initial_states(xs_cm, ys_cm, ps, stops, y0s, status):
+    """Rest states [q, 0] for many body positions at once, in parallel (numba prange).
+
+    Row i puts the body at (xs_cm[i], ys_cm[i]) cm from the foot with the
+    parameters ps[i] (PARAM_NAMES); the angles come from initial_angles, so
+    row i equals the single-position state bit for bit. status[i] is an index
+    into INIT_STATUS: 0 ok; 1 unreachable (no pose); 1 + j when theta_j starts
+    outside its open interval (stops[2j - 2], stops[2j - 1]); 5 when the
+    body starts at or below stops[6] (cm). The checks and their order
+    are those of Model.initial_angles. Rows not ok are written as NaN.
+    """
+    for i in prange(xs_cm.shape[0]):
+        q = initial_angles(xs_cm[i], ys_cm[i], ps[i])
+        code = 0
+        for j in range(3):
+            if np.isnan(q[j]):
+                code = 1
+        if code == 0:
+            for j in range(3):
+                if code == 0 and not (stops[2 * j] < q[j] and q[j] < stops[2 * j + 1]):
+                    code = 2 + j
+        if code == 0 and not ys_cm[i] > stops[6]:
+            code = 5
+        status[i] = code
+        for j in range(3):
+            y0s[i, j] = q[j] if code == 0 else np.nan
+            y0s[i, 3 + j] = 0.0 if code == 0 else np.nan
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def run_batch_free(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
+    """Many independent free runs in one call, in parallel over cases (numba prange).
+
+    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x
+    N_JOINTS, dyne*cm) and t_fs (cases, dyne*cm) is one case of run_free, with
+    the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
+    OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
+    buffers, so the results equal run_free's bit for bit whatever the thread count.
+    """
+    for i in prange(y0s.shape[0]):
+        traj = np.empty((0, 10))
+        run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+
+
+
+@njit(cache=True, fastmath=False)
+def _ytravel_free(T2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out):
+    """ytravel (mm) of one free run with T2 (dyne*cm) on every driven joint; OUT_FIELDS in out."""
+    for j in range(3):
+        tau[j] = 0.0
+    tau[1] = T2
+    run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)
+    return (out[5] - out[3]) * 10.0
+
+
+@njit(cache=True, fastmath=False)
+def tune_one_free(y0, p, t_f, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
+    """The driven torque T2 (dyne*cm) that gives ytravel = 0 from the rest state y0 (free runs).
+
+    Bracket: ytravel is evaluated at grid[0], grid[1], ... (increasing T2)
+    until it changes sign or is exactly 0; no sign change on the whole grid
+    gives status no_bracket and no T2. A run stopped at t = 0 (a constraint
+    fails at the start, e.g. joint 3 slips at once) ends the scan, since every
+    larger T2 stops at once too; that T2 is reported as T2_stops_at_start.
+
+    Refine: Brent's method (inverse quadratic / secant steps safeguarded by
+    bisection) on the bracket, until |ytravel| <= tol_mm (status ok) or the
+    bracket is narrower than tol_T2 + 4 eps |T2|. A bracket closed to that
+    width with |ytravel| > tol_mm is t2_tol when tol_T2 stopped it (converged on
+    T2 only; that T2 is given), else jump: ytravel changes sign between two
+    torques a few ulps apart, a discontinuity with no zero (no T2 is given).
+    maxiter refinement runs give maxiter; a non-finite ytravel, nan.
+
+    Writes TUNE_FIELDS to res (times s, lengths mm and cm as named, reasons as
+    STOP_REASONS indices) and the final state of the run at T2 to y_end; the
+    trailing OUT_FIELDS are that run's, exactly as run_free gives them
+    (NaN when there is no T2: no_bracket, jump, maxiter, nan).
+    """
+    tau = np.zeros(3)
+    traj = np.empty((0, 10))
+    out = np.empty(9)
+    for k in range(res.shape[0]):
+        res[k] = np.nan
+    for k in range(6):
+        y_end[k] = np.nan
+    ng = grid.shape[0]
+    runs = 0
+    changes = 0
+    # -- scan upward for a sign change; a run stopped at t = 0 ends the scan --
+    t_start_stop = np.nan
+    ta = grid[0]
+    fa = _ytravel_free(ta, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+    ra = out[0]
+    runs += 1
+    f_first = fa
+    r_first = ra
+    t_best = ta
+    f_best = fa
+    tb = ta
+    fb = fa
+    rb = ra
+    bracket = False
+    finite = math.isfinite(fa)
+    moved = out[6] > 0.0
+    if not moved:
+        t_start_stop = ta
+    exact = moved and fa == 0.0
+    k = 1
+    while moved and not exact and not bracket and k < ng:
+        t = grid[k]
+        f = _ytravel_free(t, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+        k += 1
+        runs += 1
+        if out[6] == 0.0:
+            t_start_stop = t
+            break
+        tb = t
+        fb = f
+        rb = out[0]
+        if not math.isfinite(fb):
+            finite = False
+        elif not math.isfinite(f_best) or abs(fb) < abs(f_best):
+            t_best = tb
+            f_best = fb
+        if rb != ra:
+            changes += 1
+        if fb == 0.0:
+            exact = True
+            ta = tb
+            fa = fb
+            ra = rb
+        elif (fa < 0.0 and fb > 0.0) or (fa > 0.0 and fb < 0.0):
+            bracket = True
+        else:
+            ta = tb
+            fa = fb
+            ra = rb
+    status = 1
+    iters = 0
+    lo_t = grid[0]
+    lo_f = f_first
+    lo_r = r_first
+    hi_t = tb
+    hi_f = fb
+    hi_r = rb
+    t2 = np.nan
+    if exact:
+        status = 0
+        t2 = ta
+        lo_t = ta
+        lo_f = fa
+        lo_r = ra
+        hi_t = ta
+        hi_f = fa
+        hi_r = ra
+    elif bracket:
+        # Brent: b best so far, c the contrapoint (f(b), f(c) of opposite sign), a the previous b
+        a = ta
+        b = tb
+        c = ta
+        fc = fa
+        rc = ra
+        d = b - a
+        e = d
+        status = 4
+        while True:
+            if (fb > 0.0) == (fc > 0.0):
+                c = a
+                fc = fa
+                rc = ra
+                d = b - a
+                e = d
+            if abs(fc) < abs(fb):
+                a = b
+                fa = fb
+                ra = rb
+                b = c
+                fb = fc
+                rb = rc
+                c = a
+                fc = fa
+                rc = ra
+            tol1 = 4.440892098500626e-16 * abs(b) + 0.5 * tol_T2
+            m = 0.5 * (c - b)
+            if not math.isfinite(fb):
+                status = 5
+                break
+            if abs(fb) <= tol_mm:
+                status = 0
+                break
+            if abs(m) <= tol1:
+                if abs(m) <= 4.440892098500626e-16 * abs(b):
+                    status = 2
+                else:
+                    status = 3
+                break
+            if iters >= maxiter:
+                status = 4
+                break
+            if abs(e) >= tol1 and abs(fa) > abs(fb):
+                s = fb / fa
+                if a == c:
+                    pp = 2.0 * m * s
+                    qq = 1.0 - s
+                else:
+                    qa = fa / fc
+                    rr = fb / fc
+                    pp = s * (2.0 * m * qa * (qa - rr) - (b - a) * (rr - 1.0))
+                    qq = (qa - 1.0) * (rr - 1.0) * (s - 1.0)
+                if pp > 0.0:
+                    qq = -qq
+                else:
+                    pp = -pp
+                if 2.0 * pp < min(3.0 * m * qq - abs(tol1 * qq), abs(e * qq)):
+                    e = d
+                    d = pp / qq
+                else:
+                    d = m
+                    e = m
+            else:
+                d = m
+                e = m
+            a = b
+            fa = fb
+            ra = rb
+            if abs(d) > tol1:
+                b = b + d
+            elif m > 0.0:
+                b = b + tol1
+            else:
+                b = b - tol1
+            fb = _ytravel_free(b, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+            rb = out[0]
+            runs += 1
+            iters += 1
+            if math.isfinite(fb) and abs(fb) < abs(f_best):
+                t_best = b
+                f_best = fb
+        if b < c:
+            lo_t = b
+            lo_f = fb
+            lo_r = rb
+            hi_t = c
+            hi_f = fc
+            hi_r = rc
+        else:
+            lo_t = c
+            lo_f = fc
+            lo_r = rc
+            hi_t = b
+            hi_f = fb
+            hi_r = rb
+        if status == 0 or status == 3:
+            t2 = b
+    elif not finite:
+        status = 5
+    if not moved:
+        t_best = np.nan
+        f_best = np.nan
+        lo_t = np.nan
+        lo_f = np.nan
+        lo_r = np.nan
+        hi_t = np.nan
+        hi_f = np.nan
+        hi_r = np.nan
+    res[0] = status
+    res[1] = t2
+    res[2] = lo_t
+    res[3] = hi_t
+    res[4] = lo_f
+    res[5] = hi_f
+    res[6] = lo_r
+    res[7] = hi_r
+    res[8] = t_best
+    res[9] = f_best
+    res[10] = t_start_stop
+    res[11] = runs
+    res[12] = iters
+    res[13] = changes
+    if math.isnan(t2):
+        for k in range(6):
+            y_end[k] = np.nan
+    else:
+        _ytravel_free(t2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+        res[11] = runs + 1
+        for k in range(9):
+            res[14 + k] = out[k]
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def tune_free(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
+    """tune_one_free for many positions at once, in parallel over rows (numba prange).
+
+    Row i: rest state y0s[i], parameters ps[i], friction torque t_fs[i]
+    (dyne*cm); shared stops, h and t_max (s), the T2 scan grid (dyne*cm,
+    increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
+    TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
+    is computed on its own, so the results do not depend on the thread count.
+    """
+    for i in prange(y0s.shape[0]):
+        tune_one_free(
+            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def run_batch_locked(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
+    """Many independent locked runs in one call, in parallel over cases (numba prange).
+
+    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x
+    N_JOINTS, dyne*cm) and t_fs (cases, dyne*cm) is one case of run_locked, with
+    the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
+    OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
+    buffers, so the results equal run_locked's bit for bit whatever the thread count.
+    """
+    for i in prange(y0s.shape[0]):
+        traj = np.empty((0, 10))
+        run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+
+
+
+@njit(cache=True, fastmath=False)
+def _ytravel_locked(T2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out):
+    """ytravel (mm) of one locked run with T2 (dyne*cm) on every driven joint; OUT_FIELDS in out."""
+    for j in range(3):
+        tau[j] = 0.0
+    tau[1] = T2
+    run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)
+    return (out[5] - out[3]) * 10.0
+
+
+@njit(cache=True, fastmath=False)
+def tune_one_locked(y0, p, t_f, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
+    """The driven torque T2 (dyne*cm) that gives ytravel = 0 from the rest state y0 (locked runs).
+
+    Bracket: ytravel is evaluated at grid[0], grid[1], ... (increasing T2)
+    until it changes sign or is exactly 0; no sign change on the whole grid
+    gives status no_bracket and no T2. A run stopped at t = 0 (a constraint
+    fails at the start, e.g. joint 3 slips at once) ends the scan, since every
+    larger T2 stops at once too; that T2 is reported as T2_stops_at_start.
+
+    Refine: Brent's method (inverse quadratic / secant steps safeguarded by
+    bisection) on the bracket, until |ytravel| <= tol_mm (status ok) or the
+    bracket is narrower than tol_T2 + 4 eps |T2|. A bracket closed to that
+    width with |ytravel| > tol_mm is t2_tol when tol_T2 stopped it (converged on
+    T2 only; that T2 is given), else jump: ytravel changes sign between two
+    torques a few ulps apart, a discontinuity with no zero (no T2 is given).
+    maxiter refinement runs give maxiter; a non-finite ytravel, nan.
+
+    Writes TUNE_FIELDS to res (times s, lengths mm and cm as named, reasons as
+    STOP_REASONS indices) and the final state of the run at T2 to y_end; the
+    trailing OUT_FIELDS are that run's, exactly as run_locked gives them
+    (NaN when there is no T2: no_bracket, jump, maxiter, nan).
+    """
+    tau = np.zeros(3)
+    traj = np.empty((0, 10))
+    out = np.empty(9)
+    for k in range(res.shape[0]):
+        res[k] = np.nan
+    for k in range(6):
+        y_end[k] = np.nan
+    ng = grid.shape[0]
+    runs = 0
+    changes = 0
+    # -- scan upward for a sign change; a run stopped at t = 0 ends the scan --
+    t_start_stop = np.nan
+    ta = grid[0]
+    fa = _ytravel_locked(ta, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+    ra = out[0]
+    runs += 1
+    f_first = fa
+    r_first = ra
+    t_best = ta
+    f_best = fa
+    tb = ta
+    fb = fa
+    rb = ra
+    bracket = False
+    finite = math.isfinite(fa)
+    moved = out[6] > 0.0
+    if not moved:
+        t_start_stop = ta
+    exact = moved and fa == 0.0
+    k = 1
+    while moved and not exact and not bracket and k < ng:
+        t = grid[k]
+        f = _ytravel_locked(t, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+        k += 1
+        runs += 1
+        if out[6] == 0.0:
+            t_start_stop = t
+            break
+        tb = t
+        fb = f
+        rb = out[0]
+        if not math.isfinite(fb):
+            finite = False
+        elif not math.isfinite(f_best) or abs(fb) < abs(f_best):
+            t_best = tb
+            f_best = fb
+        if rb != ra:
+            changes += 1
+        if fb == 0.0:
+            exact = True
+            ta = tb
+            fa = fb
+            ra = rb
+        elif (fa < 0.0 and fb > 0.0) or (fa > 0.0 and fb < 0.0):
+            bracket = True
+        else:
+            ta = tb
+            fa = fb
+            ra = rb
+    status = 1
+    iters = 0
+    lo_t = grid[0]
+    lo_f = f_first
+    lo_r = r_first
+    hi_t = tb
+    hi_f = fb
+    hi_r = rb
+    t2 = np.nan
+    if exact:
+        status = 0
+        t2 = ta
+        lo_t = ta
+        lo_f = fa
+        lo_r = ra
+        hi_t = ta
+        hi_f = fa
+        hi_r = ra
+    elif bracket:
+        # Brent: b best so far, c the contrapoint (f(b), f(c) of opposite sign), a the previous b
+        a = ta
+        b = tb
+        c = ta
+        fc = fa
+        rc = ra
+        d = b - a
+        e = d
+        status = 4
+        while True:
+            if (fb > 0.0) == (fc > 0.0):
+                c = a
+                fc = fa
+                rc = ra
+                d = b - a
+                e = d
+            if abs(fc) < abs(fb):
+                a = b
+                fa = fb
+                ra = rb
+                b = c
+                fb = fc
+                rb = rc
+                c = a
+                fc = fa
+                rc = ra
+            tol1 = 4.440892098500626e-16 * abs(b) + 0.5 * tol_T2
+            m = 0.5 * (c - b)
+            if not math.isfinite(fb):
+                status = 5
+                break
+            if abs(fb) <= tol_mm:
+                status = 0
+                break
+            if abs(m) <= tol1:
+                if abs(m) <= 4.440892098500626e-16 * abs(b):
+                    status = 2
+                else:
+                    status = 3
+                break
+            if iters >= maxiter:
+                status = 4
+                break
+            if abs(e) >= tol1 and abs(fa) > abs(fb):
+                s = fb / fa
+                if a == c:
+                    pp = 2.0 * m * s
+                    qq = 1.0 - s
+                else:
+                    qa = fa / fc
+                    rr = fb / fc
+                    pp = s * (2.0 * m * qa * (qa - rr) - (b - a) * (rr - 1.0))
+                    qq = (qa - 1.0) * (rr - 1.0) * (s - 1.0)
+                if pp > 0.0:
+                    qq = -qq
+                else:
+                    pp = -pp
+                if 2.0 * pp < min(3.0 * m * qq - abs(tol1 * qq), abs(e * qq)):
+                    e = d
+                    d = pp / qq
+                else:
+                    d = m
+                    e = m
+            else:
+                d = m
+                e = m
+            a = b
+            fa = fb
+            ra = rb
+            if abs(d) > tol1:
+                b = b + d
+            elif m > 0.0:
+                b = b + tol1
+            else:
+                b = b - tol1
+            fb = _ytravel_locked(b, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+            rb = out[0]
+            runs += 1
+            iters += 1
+            if math.isfinite(fb) and abs(fb) < abs(f_best):
+                t_best = b
+                f_best = fb
+        if b < c:
+            lo_t = b
+            lo_f = fb
+            lo_r = rb
+            hi_t = c
+            hi_f = fc
+            hi_r = rc
+        else:
+            lo_t = c
+            lo_f = fc
+            lo_r = rc
+            hi_t = b
+            hi_f = fb
+            hi_r = rb
+        if status == 0 or status == 3:
+            t2 = b
+    elif not finite:
+        status = 5
+    if not moved:
+        t_best = np.nan
+        f_best = np.nan
+        lo_t = np.nan
+        lo_f = np.nan
+        lo_r = np.nan
+        hi_t = np.nan
+        hi_f = np.nan
+        hi_r = np.nan
+    res[0] = status
+    res[1] = t2
+    res[2] = lo_t
+    res[3] = hi_t
+    res[4] = lo_f
+    res[5] = hi_f
+    res[6] = lo_r
+    res[7] = hi_r
+    res[8] = t_best
+    res[9] = f_best
+    res[10] = t_start_stop
+    res[11] = runs
+    res[12] = iters
+    res[13] = changes
+    if math.isnan(t2):
+        for k in range(6):
+            y_end[k] = np.nan
+    else:
+        _ytravel_locked(t2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+        res[11] = runs + 1
+        for k in range(9):
+            res[14 + k] = out[k]
+
+
+@njit(parallel=True, cache=True, fastmath=False)
+def tune_locked(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
+    """tune_one_locked for many positions at once, in parallel over rows (numba prange).
+
+    Row i: rest state y0s[i], parameters ps[i], friction torque t_fs[i]
+    (dyne*cm); shared stops, h and t_max (s), the T2 scan grid (dyne*cm,
+    increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
+    TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
+    is computed on its own, so the results do not depend on the thread count.
+    """
+    for i in prange(y0s.shape[0]):
+        tune_one_locked(
+            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])

@@ -1,0 +1,370 @@
+"""Batch runs: many cases of one model in one compiled call, parallel over cores.
+
+A *case* is one run of :func:`beetleleg_gen.simulate.simulate`: a body
+position (x, y) mm, a knee torque T2 and, for a model with a friction joint, a
+friction torque t_f (dyne*cm). :func:`run_batch` validates the inputs in
+Python once, computes every starting pose with the generated
+``initial_states`` kernel and runs every case with ``run_batch_<mode>``: numba
+``prange`` loops over the cases, each running the single-run kernel on its own
+buffers. No Python runs per case, and the results equal single runs bit for
+bit whatever the thread count (``tests/test_batch.py`` checks it).
+
+Positions with no starting pose are not errors: they are reported per case
+(:attr:`BatchResult.start_status`: ``unreachable``, ``theta2_limit``,
+``below_ground`` ...) and are not run.
+
+Examples
+--------
+>>> r = run_batch("two-link", [6, 10, 40], [8, 8, 8], [1450, 1650, 1500])
+>>> r.start_status
+('ok', 'ok', 'unreachable')
+>>> [round(float(v), 2) for v in r.time_ms[:2]], r.stop_reasons[:2]
+([52.5, 36.02], ('theta2_max', 'theta2_max'))
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.kernels import Model, check_finite, get_model
+from beetleleg_gen.simulate import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS
+
+__all__ = ["BatchResult", "run_batch", "initial_states", "set_threads", "max_threads", "as_values",
+           "kernel_scalars", "chunked", "reason_labels", "run_cases"]
+
+
+def max_threads() -> int:
+    """Number of threads numba may use here (``NUMBA_NUM_THREADS``, normally the core count)."""
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
+def set_threads(threads: int | None) -> int:
+    """Use ``threads`` threads for the batch kernels (``None``: all); returns the number set.
+
+    Raises
+    ------
+    InputError
+        Unless ``1 <= threads <= max_threads()``.
+    """
+    top = max_threads()
+    if threads is None:
+        n = top
+    else:
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or not 1 <= threads <= top:
+            raise InputError(f"threads = {threads!r} is not allowed: give an integer in [1, {top}]")
+        n = int(threads)
+    numba.set_num_threads(n)
+    return n
+
+
+def as_values(name: str, values, *, positive: bool = False, nonnegative: bool = False,
+              allow_inf: bool = False) -> np.ndarray:
+    """A 1-D float array of user values, each checked by :func:`~beetleleg_gen.kernels.check_finite`.
+
+    Raises
+    ------
+    InputError
+        Naming ``name`` and the first bad value (NaN, inf, out of range, not a number).
+    """
+    try:
+        arr = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError(f"{name} = {values!r} is not a list of numbers") from None
+    if arr.ndim != 1:
+        raise InputError(f"{name} must be a flat list of numbers, got shape {arr.shape}")
+    bad = ~np.isfinite(arr) if not allow_inf else (np.isnan(arr) | (arr == -np.inf))
+    if positive:
+        bad |= ~(arr > 0)
+    if nonnegative:
+        bad |= ~(arr >= 0)
+    if bad.any():
+        check_finite(name, arr[np.argmax(bad)], positive=positive, nonnegative=nonnegative, allow_inf=allow_inf)
+    return arr
+
+
+def kernel_scalars(step_ms: float, t_max_ms: float) -> tuple[float, float]:
+    """The run kernels' ``h`` and ``t_max`` (s) from ms, validated exactly as single runs validate them."""
+    h = check_finite("step_ms", step_ms, positive=True)
+    if h > MAX_STEP_MS:
+        raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
+    t_max = check_finite("t_max_ms", t_max_ms, positive=True)
+    return h / 1000.0, t_max / 1000.0
+
+
+def chunked(total: int, progress, min_chunk: int):
+    """Slices covering ``range(total)``: one slice without ``progress``, else about 2 % each."""
+    if progress is None or total <= min_chunk:
+        return [slice(0, total)]
+    size = max(min_chunk, math.ceil(total / 50))
+    return [slice(i, min(i + size, total)) for i in range(0, total, size)]
+
+
+def friction_values(model: Model, mode: str, t_f, n: int) -> np.ndarray:
+    """Per-case friction torque (dyne*cm) for the run kernels: ``inf`` when no joint is held by friction."""
+    if mode == "locked":
+        if t_f is None:
+            return np.full(n, model.friction_default)
+        return np.broadcast_to(as_values("friction", t_f, nonnegative=True, allow_inf=True), (n,)).copy()
+    if t_f is not None:
+        arr = np.atleast_1d(np.asarray(t_f, dtype=float))
+        if not np.isnan(arr).all():
+            raise InputError(f"friction applies to a joint held by friction; model {model.name} "
+                             f"{'has none' if model.friction_joint < 0 else 'runs frictionless here'}")
+    return np.full(n, math.inf)
+
+
+def reason_labels(model: Model) -> tuple[str, ...]:
+    """The model's ``STOP_REASONS`` with repeated names told apart by a sign, in order.
+
+    The three-link model has two ``joint3_slip`` constraints: the torque needed to
+    hold joint 3 reaching +t_f (``joint3_slip+``) or -t_f (``joint3_slip-``).
+    """
+    names = model.stop_reasons
+    out = []
+    for k, name in enumerate(names):
+        same = [j for j, n in enumerate(names) if n == name]
+        out.append(name if len(same) == 1 else name + ("+" if same.index(k) == 0 else "-"))
+    return tuple(out)
+
+
+def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None):
+    """Rest states for many body positions, with a status per position instead of errors.
+
+    Parameters
+    ----------
+    model : str or Model
+    x_mm, y_mm : array_like
+        Body centre of mass relative to the foot, mm (same length).
+    params : dict, optional
+        Parameter overrides by name (cgs), as for :func:`~beetleleg_gen.simulate.simulate`.
+
+    Returns
+    -------
+    y0s : numpy.ndarray
+        (positions, N_STATE) states ``[q, 0]`` (rad, rad/s); NaN rows where no pose.
+    status : tuple of str
+        ``ok`` or why not (``INIT_STATUS`` of the generated module: ``unreachable``,
+        ``theta<i>_limit``, ``below_ground``).
+    """
+    m = model if isinstance(model, Model) else get_model(model)
+    xs = as_values("x_mm", x_mm)
+    ys = as_values("y_mm", y_mm)
+    if xs.shape != ys.shape:
+        raise InputError(f"x_mm and y_mm need the same length, got {len(xs)} and {len(ys)}")
+    p = m.params(params)
+    mod = m.module
+    n = len(xs)
+    y0s = np.empty((n, mod.N_STATE))
+    codes = np.empty(n, dtype=np.int64)
+    if n:
+        mod.initial_states(xs / 10.0, ys / 10.0, np.tile(p, (n, 1)), mod.STOPS, y0s, codes)
+    return y0s, tuple(mod.INIT_STATUS[c] for c in codes)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Outcome of :func:`run_batch`, one entry per case. Lengths mm, times ms, torques dyne*cm.
+
+    Attributes
+    ----------
+    model : str
+    mode : str
+        ``free`` or ``locked`` (the run kernel used).
+    x_mm, y_mm, T2 : numpy.ndarray
+        The cases' inputs.
+    t_f : numpy.ndarray
+        Friction torque of each case; NaN for a model (or mode) without friction.
+    start_status : tuple of str
+        ``ok`` for cases that ran, else why there is no starting pose.
+    reason : numpy.ndarray of int
+        Index into the model's ``STOP_REASONS``; -1 for cases not run.
+    time_ms, xtravel_mm, ytravel_mm : numpy.ndarray
+        Time of travel and the body's travel (thesis ch. 2.3); NaN when not run.
+    steps : numpy.ndarray of int
+        RK4 steps taken (-1 when not run).
+    hold_torque_end : numpy.ndarray
+        Torque holding the friction joint at the stop (locked mode), else NaN.
+    y_end : numpy.ndarray
+        (cases, N_STATE) final states.
+    """
+
+    model: str
+    mode: str
+    step_ms: float
+    x_mm: np.ndarray
+    y_mm: np.ndarray
+    T2: np.ndarray
+    t_f: np.ndarray
+    start_status: tuple[str, ...]
+    reason: np.ndarray
+    time_ms: np.ndarray
+    xtravel_mm: np.ndarray
+    ytravel_mm: np.ndarray
+    steps: np.ndarray
+    hold_torque_end: np.ndarray
+    y_end: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.x_mm)
+
+    @property
+    def stop_reasons(self) -> tuple[str, ...]:
+        """Stop reason names (``theta2_max``, ``joint3_slip`` ...); ``""`` for cases not run."""
+        names = get_model(self.model).stop_reasons
+        return tuple(names[r] if r >= 0 else "" for r in self.reason)
+
+    @property
+    def ran(self) -> np.ndarray:
+        """Boolean mask of the cases that ran."""
+        return self.reason >= 0
+
+
+def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
+              step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+              params: dict | None = None, progress=None) -> BatchResult:
+    """Run many cases of one model at once, in parallel.
+
+    Parameters
+    ----------
+    model : str or Model
+        ``two-link`` or ``three-link``.
+    x_mm, y_mm : array_like
+        Body centre of mass relative to the foot, mm.
+    T2 : array_like
+        Knee torque, dyne*cm (g*cm^2/s^2), on every driven joint.
+    t_f : array_like, optional
+        Friction torque at the friction joint, dyne*cm (``inf``: never slips);
+        default the model's (10 for the three-link model). Only for a model with
+        a friction joint.
+    frictionless : bool
+        Let the friction joint turn freely instead (``run_free``).
+    step_ms, t_max_ms : float
+        Fixed RK4 step and give-up time, ms.
+    params : dict, optional
+        Parameter overrides by name (cgs).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each chunk of cases; the work
+        is then split into about 50 calls (same results).
+
+    The inputs broadcast against each other (scalars repeat).
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    InputError
+        A NaN or out-of-range input, naming it; positions without a starting pose
+        are not errors (see :attr:`BatchResult.start_status`).
+    """
+    m = model if isinstance(model, Model) else get_model(model)
+    mod = m.module
+    h, t_max = kernel_scalars(step_ms, t_max_ms)
+    mode = m.run_mode(frictionless)
+    arrays = [as_values("x_mm", x_mm), as_values("y_mm", y_mm), as_values("T2", T2)]
+    if t_f is not None and mode == "locked":
+        arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
+    try:
+        arrays = np.broadcast_arrays(*arrays)
+    except ValueError:
+        raise InputError("x_mm, y_mm, T2 and t_f must have the same length (or be single values), got "
+                         + ", ".join(str(len(a)) for a in arrays)) from None
+    xs, ys, T2s = arrays[:3]
+    n = len(xs)
+    tfs = friction_values(m, mode, arrays[3] if len(arrays) == 4 else t_f, n)
+    p = m.params(params)
+    y0s, status = initial_states(m, xs, ys, params)
+    ok = np.array([s == "ok" for s in status], dtype=bool)
+    idx = np.flatnonzero(ok)
+    taus = np.zeros((len(idx), m.n))
+    for j in m.driven:
+        taus[:, j] = T2s[idx]
+    y0 = np.ascontiguousarray(y0s[idx])
+    ps = np.tile(p, (len(idx), 1))
+    tf_run = np.ascontiguousarray(tfs[idx])
+    y_ends = np.full((len(idx), mod.N_STATE), np.nan)
+    outs = np.full((len(idx), len(mod.OUT_FIELDS)), np.nan)
+    kernel = getattr(mod, f"run_batch_{mode}")
+    done = 0
+    for sl in chunked(len(idx), progress, 256):
+        kernel(y0[sl], ps[sl], taus[sl], tf_run[sl], mod.STOPS, h, t_max, y_ends[sl], outs[sl])
+        done = sl.stop
+        if progress is not None:
+            progress(done, len(idx))
+
+    def spread(values, fill=np.nan, dtype=float):
+        full = np.full(n, fill, dtype=dtype)
+        full[idx] = values
+        return full
+
+    y_end = np.full((n, mod.N_STATE), np.nan)
+    y_end[idx] = y_ends
+    return BatchResult(
+        model=m.name, mode=mode, step_ms=float(step_ms), x_mm=xs.copy(), y_mm=ys.copy(), T2=T2s.copy(),
+        t_f=tfs if mode == "locked" else np.full(n, np.nan), start_status=status,
+        reason=spread(outs[:, 0].astype(np.int64), -1, np.int64),
+        time_ms=spread(outs[:, 1] * 1e3),
+        xtravel_mm=spread((outs[:, 4] - outs[:, 2]) * 10.0),
+        ytravel_mm=spread((outs[:, 5] - outs[:, 3]) * 10.0),
+        steps=spread(outs[:, 6].astype(np.int64), -1, np.int64),
+        hold_torque_end=spread(outs[:, 8]) if mode == "locked" else np.full(n, np.nan),
+        y_end=y_end,
+    )
+
+
+def run_cases(cases, *, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+              progress=None) -> list[dict]:
+    """Run ``(model, x_mm, y_mm, T2, t_f)`` cases of any models: one batch call per model.
+
+    Parameters
+    ----------
+    cases : iterable of tuple
+        ``(model, x_mm, y_mm, T2, t_f)``; ``t_f`` None for the model's default
+        (it must be None for a model without a friction joint).
+    step_ms, t_max_ms, progress
+        As for :func:`run_batch`.
+
+    Returns
+    -------
+    list of dict
+        In the order of ``cases``: ``model, x_mm, y_mm, T2, t_f, start_status,
+        stop_reason, time_ms, xtravel_mm, ytravel_mm, steps`` (mm, ms, dyne*cm).
+
+    Examples
+    --------
+    >>> out = run_cases([("two-link", 6, 8, 1450, None), ("three-link", 6, 8, 1400, 10.0)])
+    >>> [(r["model"], r["stop_reason"], round(r["time_ms"], 2)) for r in out]
+    [('two-link', 'theta2_max', 52.5), ('three-link', 'joint3_slip', 26.51)]
+    """
+    cases = list(cases)
+    groups: dict[str, list[int]] = {}
+    for i, c in enumerate(cases):
+        if len(c) != 5:
+            raise InputError(f"case {i + 1} = {c!r}: give (model, x_mm, y_mm, T2, t_f)")
+        groups.setdefault(c[0], []).append(i)
+    out: list[dict | None] = [None] * len(cases)
+    for name, idx in groups.items():
+        m = get_model(name)
+        tfs = [cases[i][4] for i in idx]
+        if m.friction_joint >= 0:
+            tf = [m.friction_default if t is None else t for t in tfs]
+        else:
+            if any(t is not None for t in tfs):
+                raise InputError(f"friction applies to a joint held by friction; model {name} has none")
+            tf = None
+        res = run_batch(m, [cases[i][1] for i in idx], [cases[i][2] for i in idx], [cases[i][3] for i in idx], tf,
+                        step_ms=step_ms, t_max_ms=t_max_ms, progress=progress)
+        reasons = res.stop_reasons
+        for k, i in enumerate(idx):
+            out[i] = {"model": name, "x_mm": float(res.x_mm[k]), "y_mm": float(res.y_mm[k]), "T2": float(res.T2[k]),
+                      "t_f": None if tf is None else float(res.t_f[k]), "start_status": res.start_status[k],
+                      "stop_reason": reasons[k], "time_ms": float(res.time_ms[k]),
+                      "xtravel_mm": float(res.xtravel_mm[k]), "ytravel_mm": float(res.ytravel_mm[k]),
+                      "steps": int(res.steps[k])}
+    return out

@@ -1,0 +1,265 @@
+"""Torque tuning: the knee torque T2 that gives a flat push-off (ytravel = 0).
+
+The thesis varies T2 by hand "until the required trajectory, i.e. flat
+trajectory with ytravel of 0 +- 0.2 mm, is obtained" (ch. 6 and 7).
+:func:`tune` does it automatically, per body position, inside compiled code
+(the generated ``tune_<mode>`` kernels, parallel over positions):
+
+1. *bracket*: ytravel is computed on a T2 grid from ``T2_lo`` upward in steps of
+   ``T2_step`` until it changes sign;
+2. *refine*: Brent's method on that bracket until ``|ytravel| <= tol_mm``, or
+   until the bracket is narrower than ``tol_T2`` (default: float resolution).
+
+Every position gets a status (:data:`TUNE_STATUS`) instead of a made-up torque:
+
+``ok``
+    ``|ytravel| <= tol_mm`` at the returned T2 (re-running it singly gives the same).
+``no_bracket``
+    ytravel does not change sign on the grid (the leg collapses at every T2
+    tried, or never comes down): no flat trajectory in that range. The closest
+    approach (``T2_closest``, ``ytravel_closest_mm``) is reported, not a T2.
+``jump``
+    ytravel changes sign between two torques a few ulps apart with
+    ``|ytravel| > tol_mm`` on both sides: a discontinuity (typically where the
+    stop reason changes), not a zero. Its location, both sides' ytravel and stop
+    reasons are reported, no T2.
+``t2_tol``
+    The bracket closed to the user's ``tol_T2`` before ``|ytravel| <= tol_mm``:
+    T2 is given to within ``tol_T2``, its ytravel is the residual.
+``maxiter``, ``nan``
+    Refinement ran out of iterations; a run gave a non-finite ytravel. No T2
+    (the closest approach is reported).
+
+A run that stops at t = 0 (a constraint fails at the start, e.g. joint 3
+slips at once under a large T2) ends the scan; that torque is reported as
+``T2_stops_at_start``. Positions without a starting pose are reported with
+the pose's status (``unreachable``, ``theta2_limit`` ...) and not tuned.
+
+Examples
+--------
+>>> r = tune("two-link", [6, 40], [8, 8])
+>>> r.status
+('ok', 'unreachable')
+>>> round(float(r.T2[0]), 1), bool(abs(r.ytravel_mm[0]) <= 1e-3)
+(1412.1, True)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from beetleleg_gen.batch import (as_values, chunked, friction_values, initial_states, kernel_scalars,
+                                 reason_labels)
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.kernels import Model, check_finite, get_model
+from beetleleg_gen.simulate import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS
+
+__all__ = ["TuneSettings", "TuneResult", "TUNE_STATUS", "tune", "SOLVED"]
+
+#: statuses of a tuned position, as the generated kernels number them
+TUNE_STATUS = ("ok", "no_bracket", "jump", "t2_tol", "maxiter", "nan")
+#: statuses that come with a T2: ok, or converged on T2 only (t2_tol)
+SOLVED = ("ok", "t2_tol")
+
+
+@dataclass(frozen=True)
+class TuneSettings:
+    """How :func:`tune` brackets and refines. Torques in dyne*cm (g*cm^2/s^2), lengths mm.
+
+    Attributes
+    ----------
+    T2_lo, T2_hi : float
+        Scan range of the bracketing grid, inclusive.
+    T2_step : float
+        Grid spacing. A double crossing inside one step is not seen.
+    tol_mm : float
+        Success: ``|ytravel| <= tol_mm`` (the thesis accepted 0.2 mm).
+    tol_T2 : float
+        Give up refining when the bracket is this narrow. 0 (the default): refine
+        to float resolution, so that a sign change is either a zero within
+        ``tol_mm`` or a jump.
+    maxiter : int
+        Cap on refinement runs per position (a jump takes about 60).
+    """
+
+    T2_lo: float = 100.0
+    T2_hi: float = 4000.0
+    T2_step: float = 50.0
+    tol_mm: float = 1e-3
+    tol_T2: float = 0.0
+    maxiter: int = 200
+
+    def __post_init__(self):
+        lo = check_finite("tune T2_lo", self.T2_lo)
+        hi = check_finite("tune T2_hi", self.T2_hi)
+        if not hi > lo:
+            raise InputError(f"tune range {lo:g}:{hi:g} is reversed or empty: give LO:HI with LO < HI (dyne*cm)")
+        check_finite("tune T2_step", self.T2_step, positive=True)
+        check_finite("tune tol_mm", self.tol_mm, positive=True)
+        check_finite("tune tol_T2", self.tol_T2, nonnegative=True)
+        if isinstance(self.maxiter, bool) or not isinstance(self.maxiter, int) or self.maxiter < 1:
+            raise InputError(f"maxiter = {self.maxiter!r} must be an integer >= 1")
+        if (hi - lo) / self.T2_step > 100_000:
+            raise InputError(f"tune grid {lo:g}:{hi:g} in steps of {self.T2_step:g} has more than 100000 points")
+
+    def grid(self) -> np.ndarray:
+        """The bracketing grid: ``T2_lo + k * T2_step`` up to ``T2_hi``, which is always included."""
+        n = int(math.floor((self.T2_hi - self.T2_lo) / self.T2_step + 1e-9))
+        g = self.T2_lo + self.T2_step * np.arange(n + 1, dtype=float)
+        g = g[g < self.T2_hi]
+        return np.append(g, self.T2_hi)
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """Outcome of :func:`tune`, one entry per position. Lengths mm, times ms, torques dyne*cm.
+
+    Attributes
+    ----------
+    status : tuple of str
+        :data:`TUNE_STATUS`, or the starting pose's status when it has none.
+    T2 : numpy.ndarray
+        Tuned torque (NaN unless the status is in :data:`SOLVED`).
+    time_ms, xtravel_mm, ytravel_mm, stop_reasons, hold_torque_end
+        The run at ``T2`` (NaN / ``""`` when none).
+    T2_lo, T2_hi, ytravel_lo_mm, ytravel_hi_mm, reason_lo, reason_hi
+        The final bracket (for ``no_bracket``: the ends of the scanned grid); the
+        reasons are :func:`~beetleleg_gen.batch.reason_labels` (``joint3_slip+`` /
+        ``joint3_slip-`` tell the two slip directions apart).
+    T2_closest, ytravel_closest_mm
+        The run with the smallest ``|ytravel|`` seen.
+    T2_stops_at_start : numpy.ndarray
+        The first grid T2 whose run stopped at t = 0 (NaN if none).
+    runs, iterations, scan_reason_changes : numpy.ndarray of int
+        Runs made, refinement steps, and how often the stop reason changed
+        between neighbouring grid points while scanning.
+    """
+
+    model: str
+    mode: str
+    settings: TuneSettings
+    step_ms: float
+    x_mm: np.ndarray
+    y_mm: np.ndarray
+    t_f: np.ndarray
+    status: tuple[str, ...]
+    fields: dict = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.x_mm)
+
+    def __getattr__(self, name):
+        fields = self.__dict__.get("fields", {})
+        if name in fields:
+            return fields[name]
+        raise AttributeError(name)
+
+    @property
+    def solved(self) -> np.ndarray:
+        """Mask of positions with a tuned T2."""
+        return np.array([s in SOLVED for s in self.status], dtype=bool)
+
+
+def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
+    names = reason_labels(model) if signed else model.stop_reasons
+    return tuple(names[int(c)] if np.isfinite(c) else "" for c in codes)
+
+
+def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | None = None,
+         frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+         params: dict | None = None, progress=None) -> TuneResult:
+    """Tune T2 for ytravel = 0 at each body position, in parallel over positions.
+
+    Parameters
+    ----------
+    model : str or Model
+    x_mm, y_mm : array_like
+        Body positions relative to the foot, mm (broadcast against each other and ``t_f``).
+    t_f : array_like, optional
+        Friction torque per position (dyne*cm); default the model's.
+    settings : TuneSettings, optional
+        Grid and tolerances.
+    frictionless, step_ms, t_max_ms, params
+        As for :func:`~beetleleg_gen.simulate.simulate`.
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk of positions.
+
+    Returns
+    -------
+    TuneResult
+    """
+    m = model if isinstance(model, Model) else get_model(model)
+    mod = m.module
+    s = settings or TuneSettings()
+    h, t_max = kernel_scalars(step_ms, t_max_ms)
+    mode = m.run_mode(frictionless)
+    arrays = [as_values("x_mm", x_mm), as_values("y_mm", y_mm)]
+    if t_f is not None and mode == "locked":
+        arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
+    try:
+        arrays = np.broadcast_arrays(*arrays)
+    except ValueError:
+        raise InputError("x_mm, y_mm and t_f must have the same length (or be single values), got "
+                         + ", ".join(str(len(a)) for a in arrays)) from None
+    xs, ys = arrays[:2]
+    tfs = friction_values(m, mode, arrays[2] if len(arrays) == 3 else t_f, len(xs))
+    n = len(xs)
+    p = m.params(params)
+    y0s, start = initial_states(m, xs, ys, params)
+    idx = np.array([i for i, st in enumerate(start) if st == "ok"], dtype=np.int64)
+    nf = len(mod.TUNE_FIELDS)
+    res = np.full((len(idx), nf), np.nan)
+    y_ends = np.full((len(idx), mod.N_STATE), np.nan)
+    y0 = np.ascontiguousarray(y0s[idx])
+    ps = np.tile(p, (len(idx), 1))
+    tf_run = np.ascontiguousarray(tfs[idx])
+    grid = s.grid()
+    kernel = getattr(mod, f"tune_{mode}")
+    old_chunk = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(1)  # positions differ in cost: hand them out one by one
+    try:
+        for sl in chunked(len(idx), progress, 16):
+            kernel(y0[sl], ps[sl], tf_run[sl], mod.STOPS, h, t_max, grid, float(s.tol_mm), float(s.tol_T2),
+                   int(s.maxiter), y_ends[sl], res[sl])
+            if progress is not None:
+                progress(sl.stop, len(idx))
+    finally:
+        numba.set_parallel_chunksize(old_chunk)
+    full = np.full((n, nf), np.nan)
+    full[idx] = res
+    col = {name: full[:, k] for k, name in enumerate(mod.TUNE_FIELDS)}
+    status = list(start)
+    for k, i in enumerate(idx):
+        status[i] = mod.TUNE_STATUS[int(res[k, 0])]
+    solved = np.array([st in SOLVED for st in status], dtype=bool)
+
+    def ints(a):
+        return np.where(np.isfinite(a), a, -1).astype(np.int64)
+
+    fields = {
+        "T2": np.where(solved, col["T2"], np.nan),
+        "time_ms": col["t_end_s"] * 1e3,
+        "xtravel_mm": (col["x_end_cm"] - col["x_start_cm"]) * 10.0,
+        "ytravel_mm": (col["y_end_cm"] - col["y_start_cm"]) * 10.0,
+        "stop_reasons": _reason_names(m, col["reason"]),
+        "hold_torque_end": col["hold_torque_end"] if mode == "locked" else np.full(n, np.nan),
+        "T2_lo": col["T2_lo"], "T2_hi": col["T2_hi"],
+        "ytravel_lo_mm": col["ytravel_lo_mm"], "ytravel_hi_mm": col["ytravel_hi_mm"],
+        "reason_lo": _reason_names(m, col["reason_lo"], True), "reason_hi": _reason_names(m, col["reason_hi"], True),
+        "T2_closest": col["T2_closest"], "ytravel_closest_mm": col["ytravel_closest_mm"],
+        "T2_stops_at_start": col["T2_stops_at_start"],
+        "runs": ints(col["runs"]), "iterations": ints(col["iterations"]),
+        "scan_reason_changes": ints(col["scan_reason_changes"]),
+        "steps": ints(col["steps"]),
+    }
+    for k in ("time_ms", "xtravel_mm", "ytravel_mm"):
+        fields[k] = np.where(solved, fields[k], np.nan)
+    y_end = np.full((n, mod.N_STATE), np.nan)
+    y_end[idx] = y_ends
+    fields["y_end"] = y_end
+    return TuneResult(model=m.name, mode=mode, settings=s, step_ms=float(step_ms), x_mm=xs.copy(), y_mm=ys.copy(),
+                      t_f=tfs if mode == "locked" else np.full(n, np.nan), status=tuple(status), fields=fields)
