@@ -1,0 +1,152 @@
+"""The audit engine (derive.audit) pinned against the independent auditor's verdicts."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from derive.audit import audit_items, placement_forensics, run_audit, structural_checks_printed
+from derive.thesis import load_printed
+
+ERRORS = {"slip", "propagates"}
+
+#: where the engine and the independent auditor differ, and why (see the report)
+KNOWN_DISAGREEMENTS = {
+    # G1 for G2: the note offers "an OCR misreading of G_2" as an alternative.
+    "A.4:ddth2": ("undecidable", "slip"),
+    # the n2 component's continuation is displaced in the OCR and its sign
+    # lost; the note lists alternative readings, which the engine does not
+    # evaluate; the auditor shows every reading is wrong (the S3 term's sign).
+    "A.5:c2": ("undecidable", "slip"),
+}
+
+
+@pytest.fixture(scope="module")
+def result():
+    return run_audit()
+
+
+@pytest.fixture(scope="module")
+def items():
+    return load_printed()
+
+
+def test_every_item_has_a_verdict(result, items):
+    assert set(result["items"]) == {i.id for i in items}
+    for r in result["items"].values():
+        assert r["verdict"]
+        if r["verdict"] == "not_compared":
+            assert r["reason"], r["id"]
+
+
+def test_author_errors_are_flagged(result, items):
+    for it in items:
+        r = result["items"][it.id]
+        if it.expected_verdict in ERRORS and r["verdict"] != "not_compared":
+            if it.id in KNOWN_DISAGREEMENTS:
+                assert r["verdict"] == KNOWN_DISAGREEMENTS[it.id][0]
+                continue
+            assert r["verdict"] in ERRORS, (it.id, r["verdict"], r["reason"])
+
+
+def test_correct_items_pass(result, items):
+    for it in items:
+        r = result["items"][it.id]
+        if it.expected_verdict == "correct" and r["verdict"] != "not_compared":
+            assert r["verdict"] == "correct", (it.id, r["verdict"], r["printed_only"], r["derived_only"])
+
+
+def test_assumption_items(result, items):
+    exp = [i.id for i in items if i.expected_verdict == "assumption"]
+    assert len(exp) == 4
+    for rid in exp:
+        assert result["items"][rid]["verdict"] == "assumption", rid
+    a1 = result["items"]["5.11:a1"]
+    assert any("m1 K: end" in p for p in a1["placement"])
+
+
+def test_ocr_and_undecidable_are_not_author_errors(result, items):
+    for it in items:
+        if it.expected_verdict in ("ocr", "undecidable"):
+            assert result["items"][it.id]["verdict"] not in ERRORS, it.id
+
+
+def test_no_unexplained_disagreement(result):
+    assert set(result["disagreements"]) == set(KNOWN_DISAGREEMENTS)
+
+
+def test_corrupted_coefficient_is_caught(items):
+    a1 = next(i for i in items if i.id == "5.11:a1")
+    bad = dataclasses.replace(a1, id="5.11:a1-corrupt",
+                              expr=a1.expr.replace("(m1 + m2 + m3)*l1**2", "(m1 + m2 + 2*m3)*l1**2"))
+    assert bad.expr != a1.expr
+    res = audit_items([bad])["5.11:a1-corrupt"]
+    assert res["verdict"] == "slip"
+    assert any("m3" in t for t in res["printed_only"] + res["derived_only"])
+
+
+def test_corrupted_equation_is_caught(items):
+    t1 = next(i for i in items if i.id == "5.11:T1")
+    deps = [i for i in items if i.id in t1.depends]
+    bad = dataclasses.replace(t1, expr=t1.expr.replace("a8*dth2*dth3", "a9*dth2*dth3"))
+    assert audit_items([bad] + deps)["5.11:T1"]["verdict"] == "slip"
+
+
+def test_mass_placement_finding(result):
+    three = result["placement"]["three-link"]
+    assert three["all"] == ["m1 K: end, m1 P: centre, m2 K: centre, m2 P: centre"]
+    assert result["placement"]["two-link"]["all"] == ["m1 K: end, m1 P: end, m2 K: end, m2 P: end"]
+
+
+def test_structural_checks_on_printed(result):
+    assert result["structural"] and all(result["structural"].values())
+
+
+def test_json_is_deterministic(result):
+    from beetleleg_gen.output import json_text
+    text = json_text(result)
+    assert json.loads(text)["counts"] == result["counts"]
+    assert json_text(json.loads(text)) == text
+
+
+def test_cli_bad_out(tmp_path, capsys):
+    from beetleleg_gen.audit import main
+    from beetleleg_gen.cli import run_cli
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert run_cli("beetleleg_gen.audit", main, ["--out", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error" in err
+
+
+def test_markdown_renders(result):
+    from beetleleg_gen.audit import render_markdown
+    md = render_markdown(result)
+    assert "### `5.11:a1`" in md and "mass-placement" in md
+
+
+def test_corrupted_initial_angle_is_caught(items):
+    th1 = next(i for i in items if i.id == "A.1:th1")
+    bad = dataclasses.replace(th1, expr=th1.expr.replace("+ atan(y0/x0)", "- atan(y0/x0)"))
+    assert bad.expr != th1.expr
+    assert audit_items([bad])["A.1:th1"]["verdict"] != "correct"
+
+
+def test_propagation_is_named(result):
+    v2 = result["items"]["A.5:v2"]
+    assert v2["verdict"] == "propagates"
+    assert set(v2["propagation"]) == {"A.5:vmag", "A.5:vdir"}
+
+
+def test_dots_only_defect_stays_undecidable(items):
+    """A mismatch that restoring OCR-lost dots removes is not an author error."""
+    it = next(i for i in items if i.id == "5.x:ddt_dL_ddth3")
+    expr = it.expr.replace("- m3*l2*l3*(ddth1 + ddth2)*cos(th3)", "+ m3*l2*l3*(ddth1 + ddth2)*cos(th3)")
+    assert audit_items([dataclasses.replace(it, expr=expr)])[it.id]["verdict"] == "correct"
+    dotless = expr.replace("m3*l3**2*(ddth1 + ddth2 + ddth3)", "m3*l3**2*(dth1 + dth2 + dth3)")
+    assert dotless != expr
+    bad = dataclasses.replace(it, expr=dotless, ocr="ambiguous",
+                              note="Alternative reading: the OCR dropped the dots.")
+    assert audit_items([bad])[it.id]["verdict"] == "undecidable"
