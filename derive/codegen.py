@@ -302,6 +302,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         else:
             stops_default += [math.radians(j.limits_deg[0]), math.radians(j.limits_deg[1])]
     stops_default.append(spec.min_height_mm / 10.0)
+    stops_default.append(0.0)  # event mode: located inside the step
 
     return {
         "spec": spec,
@@ -371,7 +372,7 @@ def render_all(specs=None, config: CodegenConfig | None = None) -> dict[str, str
         raise ValueError(f"two specs share a model name: {sorted(names)}")
     files = {f"{s.module_name}.py": render_model(s, config) for s in specs}
     files["__init__.py"] = _environment().get_template(INIT_TEMPLATE).render(
-        models=sorted((s.name, s.module_name, s.title) for s in specs), template=INIT_TEMPLATE)
+        models=sorted((s.name, s.module_name, s.title, s.variant_of) for s in specs), template=INIT_TEMPLATE)
     return dict(sorted(files.items()))
 
 

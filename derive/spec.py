@@ -111,7 +111,13 @@ class PointMass:
 
 @dataclass(frozen=True)
 class Spec:
-    """A validated geometry spec (units of the file: mm, g, cm/s^2)."""
+    """A validated geometry spec (units of the file: mm, g, cm/s^2).
+
+    ``variant_of`` names the model this one is a documented variant of (for
+    example the mass placement the thesis's printed coefficients imply);
+    variants are generated like any model but are not part of the default
+    model list.
+    """
 
     name: str
     title: str
@@ -126,6 +132,8 @@ class Spec:
     min_height_mm: float
     knee: str
     aligned_links: tuple[int, ...]
+    variant_of: str | None = None
+    variant_note: str = ""
 
     @property
     def n(self) -> int:
@@ -139,7 +147,8 @@ class Spec:
 
 
 _TOP_KEYS = {"model", "joint", "link", "mass", "body", "initial"}
-_MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2"}
+_MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "variant_note"}
+_MODEL_REQUIRED = {"name", "title", "source", "gravity_cm_s2"}
 _JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default"}
 _LINK_KEYS = {"name", "length_mm"}
 _MASS_KEYS = {"name", "link", "mass_g", "at", "at_kinetic", "at_potential"}
@@ -223,7 +232,7 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         if not isinstance(doc.get(key), list) or not doc[key]:
             raise _fail(path, f"needs at least one [[{key}]] entry")
 
-    model = _check_keys(f"{path}: [model]", doc["model"], _MODEL_KEYS, _MODEL_KEYS)
+    model = _check_keys(f"{path}: [model]", doc["model"], _MODEL_KEYS, _MODEL_REQUIRED)
     name = _string(f"{path}: [model]", "name", model["name"])
     where = f"{path}: [model]"
     gravity = _number(where, "gravity_cm_s2", model["gravity_cm_s2"], positive=True)
@@ -325,6 +334,8 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         min_height_mm=_number(f"{path}: [body]", "min_height_mm", body["min_height_mm"]),
         knee=init["knee"],
         aligned_links=aligned_idx,
+        variant_of=_string(where, "variant_of", model["variant_of"]) if "variant_of" in model else None,
+        variant_note=_string(where, "variant_note", model["variant_note"]) if "variant_note" in model else "",
     )
 
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 bac26c6c0ed7d6d3cead4526a490d3a9026dcbb8ffcb07a92442201deb3a285f (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 4498131f1d94d3ce5d77a031ea198135722cd218120e2756ac6eb14d9de402dc (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'bac26c6c0ed7d6d3cead4526a490d3a9026dcbb8ffcb07a92442201deb3a285f'
+INPUTS_SHA256 = '4498131f1d94d3ce5d77a031ea198135722cd218120e2756ac6eb14d9de402dc'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -45,8 +45,12 @@ PARAM_NAMES = ('l1_cm', 'l2_cm', 'l3_cm', 'm1_g', 'm2_g', 'm3_g', 'g_cm_s2')
 PARAM_DOCS = ('length of link 1 (tibia), cm', 'length of link 2 (femur), cm', 'length of link 3 (body), cm', 'point mass 1 (tibia), g', 'point mass 2 (femur), g', 'point mass 3 (body), g', 'gravitational acceleration, cm/s^2')
 DEFAULT_PARAMS = np.array((1.04, 1.19, 0.22, 0.01, 0.01, 1.1, 981.0))
 
-#: stop limits: [low, high] of each joint angle (rad; -inf/inf: none), then the body's minimum height (cm)
-STOPS = np.array((0.0, 3.141592653589793, 0.0, 3.141592653589793, -math.inf, math.inf, 0.0))
+#: stop settings: [low, high] of each joint angle (rad; -inf/inf: none), the body's minimum
+#: height (cm), then the event mode (0: stop located inside the step, 1: last grid point
+#: inside the limits, 2: first grid point past them)
+STOPS = np.array((0.0, 3.141592653589793, 0.0, 3.141592653589793, -math.inf, math.inf, 0.0, 0.0))
+EVENT_MODE_INDEX = 7
+EVENT_MODES = ("located", "grid_before", "grid_after")
 STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'theta3_min', 'theta3_max', 'body_height', 'joint3_slip', 'joint3_slip', 'max_time')
 RUN_MODES = ('free', 'locked')
 #: the fields run_*() writes to `out`
@@ -630,8 +634,11 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
 
     Parameters: p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction torque
     (dyne*cm; inf never slips), stops (STOPS layout, rad and cm), h and t_max (s),
-    traj (rows x TRAJ_COLUMNS, or 0 rows for none). The stop is located inside
-    the last step by root finding, not rounded to the grid.
+    traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
+    (stops[EVENT_MODE_INDEX] = 0) the stop is located inside the last step by
+    root finding, not rounded to the grid; mode 1 ends on the last grid point
+    inside the limits, mode 2 on the first grid point past them (as a program
+    that checks its constraints only after each step would).
 
     Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
@@ -650,6 +657,7 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     g = np.empty(9)
     gn = np.empty(9)
     gt = np.empty(9)
+    event_mode = int(stops[EVENT_MODE_INDEX])
     eval_free(y, p, tau, k1, aux)
     constraints(y, aux, stops, t_f, g)
     x_start = aux[1]
@@ -683,11 +691,16 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                         best = tc
                         hit = c
             if hit >= 0:
-                if best < h:
+                reason = hit + 1
+                if event_mode == 1:
+                    # the last grid point still inside the limits
+                    t_end = step * h
+                    steps = step
+                    break
+                if event_mode == 0 and best < h:
                     _rk4_free(y, k1, best, p, tau, yn, k2, k3, k4, tmp, auxt)
                     eval_free(yn, p, tau, k1n, auxn)
-                t_end = step * h + best
-                reason = hit + 1
+                t_end = step * h + (best if event_mode == 0 else h)
                 steps = step + 1
                 y, yn = yn, y
                 aux, auxn = auxn, aux
@@ -800,8 +813,11 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
 
     Parameters: p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction torque
     (dyne*cm; inf never slips), stops (STOPS layout, rad and cm), h and t_max (s),
-    traj (rows x TRAJ_COLUMNS, or 0 rows for none). The stop is located inside
-    the last step by root finding, not rounded to the grid.
+    traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
+    (stops[EVENT_MODE_INDEX] = 0) the stop is located inside the last step by
+    root finding, not rounded to the grid; mode 1 ends on the last grid point
+    inside the limits, mode 2 on the first grid point past them (as a program
+    that checks its constraints only after each step would).
 
     Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
@@ -820,6 +836,7 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     g = np.empty(9)
     gn = np.empty(9)
     gt = np.empty(9)
+    event_mode = int(stops[EVENT_MODE_INDEX])
     eval_locked(y, p, tau, k1, aux)
     constraints(y, aux, stops, t_f, g)
     x_start = aux[1]
@@ -853,11 +870,16 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                         best = tc
                         hit = c
             if hit >= 0:
-                if best < h:
+                reason = hit + 1
+                if event_mode == 1:
+                    # the last grid point still inside the limits
+                    t_end = step * h
+                    steps = step
+                    break
+                if event_mode == 0 and best < h:
                     _rk4_locked(y, k1, best, p, tau, yn, k2, k3, k4, tmp, auxt)
                     eval_locked(yn, p, tau, k1n, auxn)
-                t_end = step * h + best
-                reason = hit + 1
+                t_end = step * h + (best if event_mode == 0 else h)
                 steps = step + 1
                 y, yn = yn, y
                 aux, auxn = auxn, aux

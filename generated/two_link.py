@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 b8917183d40acf8c2d02f6f4e0e8a04b2efa96862320c0143bc5ecc06fed2e4c (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 1c280831b411189c38d722d19f7679cf910c6a792446cf0c4d3541483474dbd3 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'b8917183d40acf8c2d02f6f4e0e8a04b2efa96862320c0143bc5ecc06fed2e4c'
+INPUTS_SHA256 = '1c280831b411189c38d722d19f7679cf910c6a792446cf0c4d3541483474dbd3'
 
 N_JOINTS = 2
 N_STATE = 4
@@ -45,8 +45,12 @@ PARAM_NAMES = ('l1_cm', 'l2_cm', 'm1_g', 'm2_g', 'g_cm_s2')
 PARAM_DOCS = ('length of link 1 (tibia), cm', 'length of link 2 (femur), cm', 'point mass 1 (tibia), g', 'point mass 2 (body), g', 'gravitational acceleration, cm/s^2')
 DEFAULT_PARAMS = np.array((1.04, 1.19, 0.01, 1.1, 981.0))
 
-#: stop limits: [low, high] of each joint angle (rad; -inf/inf: none), then the body's minimum height (cm)
-STOPS = np.array((0.0, 3.141592653589793, 0.6981317007977318, 2.443460952792061, 0.0))
+#: stop settings: [low, high] of each joint angle (rad; -inf/inf: none), the body's minimum
+#: height (cm), then the event mode (0: stop located inside the step, 1: last grid point
+#: inside the limits, 2: first grid point past them)
+STOPS = np.array((0.0, 3.141592653589793, 0.6981317007977318, 2.443460952792061, 0.0, 0.0))
+EVENT_MODE_INDEX = 5
+EVENT_MODES = ("located", "grid_before", "grid_after")
 STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'body_height', 'max_time')
 RUN_MODES = ('free',)
 #: the fields run_*() writes to `out`
@@ -387,8 +391,11 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
 
     Parameters: p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction torque
     (dyne*cm; inf never slips), stops (STOPS layout, rad and cm), h and t_max (s),
-    traj (rows x TRAJ_COLUMNS, or 0 rows for none). The stop is located inside
-    the last step by root finding, not rounded to the grid.
+    traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
+    (stops[EVENT_MODE_INDEX] = 0) the stop is located inside the last step by
+    root finding, not rounded to the grid; mode 1 ends on the last grid point
+    inside the limits, mode 2 on the first grid point past them (as a program
+    that checks its constraints only after each step would).
 
     Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
@@ -407,6 +414,7 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     g = np.empty(5)
     gn = np.empty(5)
     gt = np.empty(5)
+    event_mode = int(stops[EVENT_MODE_INDEX])
     eval_free(y, p, tau, k1, aux)
     constraints(y, aux, stops, t_f, g)
     x_start = aux[1]
@@ -440,11 +448,16 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                         best = tc
                         hit = c
             if hit >= 0:
-                if best < h:
+                reason = hit + 1
+                if event_mode == 1:
+                    # the last grid point still inside the limits
+                    t_end = step * h
+                    steps = step
+                    break
+                if event_mode == 0 and best < h:
                     _rk4_free(y, k1, best, p, tau, yn, k2, k3, k4, tmp, auxt)
                     eval_free(yn, p, tau, k1n, auxn)
-                t_end = step * h + best
-                reason = hit + 1
+                t_end = step * h + (best if event_mode == 0 else h)
                 steps = step + 1
                 y, yn = yn, y
                 aux, auxn = auxn, aux

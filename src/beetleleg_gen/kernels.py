@@ -25,14 +25,18 @@ from types import ModuleType
 import numpy as np
 
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.generated import MODELS
+from beetleleg_gen.generated import MODELS, VARIANTS
 
 __all__ = ["Model", "get_model", "model_names", "check_finite"]
 
 
-def model_names() -> list[str]:
-    """Names of the generated models (``two-link``, ``three-link`` ...)."""
-    return sorted(MODELS)
+def model_names(include_variants: bool = False) -> list[str]:
+    """Names of the generated models (``three-link``, ``two-link``).
+
+    Documented variants (``three-link-printed``: the mass placement of the
+    thesis's printed coefficients) are listed only with ``include_variants``.
+    """
+    return sorted(n for n in MODELS if include_variants or n not in VARIANTS)
 
 
 def check_finite(name: str, value, *, positive: bool = False, nonnegative: bool = False,
@@ -172,6 +176,25 @@ class Model:
         """``locked`` for a model with a friction joint (unless frictionless), else ``free``."""
         return "locked" if self.friction_joint >= 0 and not frictionless else "free"
 
+    @property
+    def variant_of(self) -> str | None:
+        """The model this one is a documented variant of, or None."""
+        return VARIANTS.get(self.name)
+
+    def stop_settings(self, event_mode: str = "located") -> np.ndarray:
+        """The STOPS array with the event mode set.
+
+        ``located`` (default): the stop is found inside the last step;
+        ``grid_before`` / ``grid_after``: the run ends on the last grid point
+        inside the limits / the first past them.
+        """
+        modes = self.module.EVENT_MODES
+        if event_mode not in modes:
+            raise InputError(f"event mode {event_mode!r}; allowed: {', '.join(modes)}")
+        stops = self.module.STOPS.copy()
+        stops[self.module.EVENT_MODE_INDEX] = modes.index(event_mode)
+        return stops
+
     def kernel(self, name: str):
         """A generated function by name."""
         return getattr(self.module, name)
@@ -187,6 +210,6 @@ def get_model(name: str) -> Model:
         For a name that is not a generated model.
     """
     if name not in MODELS:
-        raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names())}")
+        raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names(include_variants=True))}")
     module = importlib.import_module(f"beetleleg_gen.generated.{MODELS[name][0]}")
     return Model(name, module)

@@ -70,6 +70,7 @@ class RunResult:
     t_f: float | None
     frictionless: bool
     step_ms: float
+    event_mode: str
     time_ms: float
     xtravel_mm: float
     ytravel_mm: float
@@ -132,7 +133,7 @@ def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=N
 def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
              *, frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
              t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
-             params: dict | None = None) -> RunResult:
+             params: dict | None = None, event_mode: str = "located") -> RunResult:
     """Run one case from rest.
 
     Parameters
@@ -156,6 +157,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         Record every step.
     params : dict, optional
         Overrides of the model's parameters by name (cgs: ``l1_cm``, ``m2_g`` ...).
+    event_mode : str
+        ``located`` (default): the stop is found inside the last step;
+        ``grid_before``/``grid_after``: the run ends on the grid point before/after it.
 
     Returns
     -------
@@ -170,22 +174,23 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
         m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params)
     run = m.kernel(f"run_{mode}")
+    stops = m.stop_settings(event_mode)
     ncol = len(m.module.TRAJ_COLUMNS)
     y_end = np.empty(2 * m.n)
     out = np.empty(len(m.module.OUT_FIELDS))
-    run(y0, p, tau, t_f, m.module.STOPS, h, t_max, np.empty((0, ncol)), y_end, out)
+    run(y0, p, tau, t_f, stops, h, t_max, np.empty((0, ncol)), y_end, out)
     traj = None
     if trajectory:
         rows = int(out[6]) + 2
         buf = np.empty((rows, ncol))
-        run(y0, p, tau, t_f, m.module.STOPS, h, t_max, buf, y_end, out)
+        run(y0, p, tau, t_f, stops, h, t_max, buf, y_end, out)
         traj = buf[: int(out[7])].copy()
     v = m.kernel("body_velocity")(y_end, p)
     locked = mode == "locked"
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
         t_f=float(t_f) if m.friction_joint >= 0 and locked else None, frictionless=bool(frictionless),
-        step_ms=float(step_ms), time_ms=float(out[1] * 1e3),
+        step_ms=float(step_ms), event_mode=event_mode, time_ms=float(out[1] * 1e3),
         xtravel_mm=float((out[4] - out[2]) * 10.0), ytravel_mm=float((out[5] - out[3]) * 10.0),
         stop_reason=m.stop_reasons[int(out[0])], steps=int(out[6]),
         initial_angles_deg=tuple(math.degrees(a) for a in y0[: m.n]),
@@ -239,7 +244,8 @@ def build_parser() -> ArgumentParser:
         description="Run one case of a leg model from rest and report the thesis's table quantities "
                     "(time of travel, xtravel, ytravel).",
     )
-    ap.add_argument("--model", required=True, choices=model_names(), help="which model")
+    ap.add_argument("--model", required=True, choices=model_names(include_variants=True),
+                    help="which model (three-link-printed: the mass placement of the thesis's printed coefficients)")
     ap.add_argument("--x-mm", type=float, required=True, help="body centre of mass, mm forward of the foot")
     ap.add_argument("--y-mm", type=float, required=True, help="body centre of mass, mm above the foot")
     ap.add_argument("--torque", type=float, required=True, help="knee torque T2, dyne*cm (g*cm^2/s^2)")
@@ -248,6 +254,9 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--frictionless", action="store_true",
                     help="let joint 3 turn freely (no friction, no slip stop)")
     ap.add_argument("--step-ms", type=float, default=DEFAULT_STEP_MS, help="RK4 step, ms (default 0.1)")
+    ap.add_argument("--event", default="located", choices=("located", "grid_before", "grid_after"),
+                    help="where a run ends: located inside the last step (default), or on the grid "
+                         "point before / after the constraint is crossed")
     ap.add_argument("--t-max-ms", type=float, default=DEFAULT_T_MAX_MS,
                     help="stop with 'max_time' after this long, ms (default 2000)")
     ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
@@ -262,7 +271,7 @@ def main(argv=None) -> int:
     params = dict(_parse_param(t) for t in args.param)
     r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
-                 trajectory=bool(args.trajectory), params=params)
+                 trajectory=bool(args.trajectory), params=params, event_mode=args.event)
     if args.trajectory:
         write_trajectory_csv(r, args.trajectory)
     if args.json:

@@ -146,9 +146,9 @@ def parse_values(name: str, text: str, *, nonnegative: bool = False, allow_inf: 
 
 def parse_models(values: list[str] | None) -> list[str]:
     """Model names from repeated/comma-separated ``--model`` values (default: all), in a fixed order."""
-    names = model_names()
+    names = model_names(include_variants=True)
     if not values:
-        return sorted(names, key=_model_order)
+        return sorted(model_names(), key=_model_order)
     chosen = []
     for v in values:
         for name in v.split(","):
