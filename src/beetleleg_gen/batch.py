@@ -226,7 +226,7 @@ class BatchResult:
 
 def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
               step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
-              params: dict | None = None, progress=None) -> BatchResult:
+              params: dict | None = None, event_mode: str = "located", progress=None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
 
     Parameters
@@ -247,6 +247,9 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         Fixed RK4 step and give-up time, ms.
     params : dict, optional
         Parameter overrides by name (cgs).
+    event_mode : str
+        Where a run ends (:meth:`~beetleleg_gen.kernels.Model.stop_settings`):
+        ``located`` inside the last step (default), ``grid_before``, ``grid_after``.
     progress : callable, optional
         Called as ``progress(done, total)`` after each chunk of cases; the work
         is then split into about 50 calls (same results).
@@ -279,6 +282,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     n = len(xs)
     tfs = friction_values(m, mode, arrays[3] if len(arrays) == 4 else t_f, n)
     p = m.params(params)
+    stops = m.stop_settings(event_mode)
     y0s, status = initial_states(m, xs, ys, params)
     ok = np.array([s == "ok" for s in status], dtype=bool)
     idx = np.flatnonzero(ok)
@@ -293,7 +297,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     kernel = getattr(mod, f"run_batch_{mode}")
     done = 0
     for sl in chunked(len(idx), progress, 256):
-        kernel(y0[sl], ps[sl], taus[sl], tf_run[sl], mod.STOPS, h, t_max, y_ends[sl], outs[sl])
+        kernel(y0[sl], ps[sl], taus[sl], tf_run[sl], stops, h, t_max, y_ends[sl], outs[sl])
         done = sl.stop
         if progress is not None:
             progress(done, len(idx))
