@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import jinja2
@@ -63,12 +63,17 @@ class CodegenConfig:
         Absolute tolerance (s) of the stop-time root finder inside the last step.
     event_maxiter : int
         Iteration cap of that root finder.
+    inline_cores : bool
+        ``inline='always'`` on the scalar cores (right-hand side, RK4 step,
+        constraints): numba inlines them into the run loop itself instead of
+        leaving it to LLVM.
     """
 
     cache: bool = True
     fastmath: bool = False
     event_xtol_s: float = 1e-14
     event_maxiter: int = 200
+    inline_cores: bool = True
 
 
 @dataclass
@@ -81,7 +86,7 @@ class Kernel:
     body: list[str]
     ops: str = ""
     returns: str = ""
-    extra: list[str] = field(default_factory=list)
+    inline: bool = False
 
 
 #: the modules of derive/ that shape the generated code (the audit, cross-checks and CLI do not)
@@ -121,12 +126,13 @@ class _Emitter:
         ch = self.eom.chain
         n = self.n
         code = {}
+        scalar = state == "s"
         for i in range(n):
-            code[ch.q[i]] = f"y[{i}]" if state == "y" else f"q[{i}]"
-            code[ch.qd[i]] = f"y[{n + i}]" if state == "y" else f"qd[{i}]"
-            code[self.eom.tau[i]] = f"tau[{i}]"
+            code[ch.q[i]] = {"y": f"y[{i}]", "q": f"q[{i}]", "s": f"u{i}"}[state]
+            code[ch.qd[i]] = {"y": f"y[{n + i}]", "q": f"qd[{i}]", "s": f"u{n + i}"}[state]
+            code[self.eom.tau[i]] = f"T[{i}]" if scalar else f"tau[{i}]"
         for s, k in self.params.items():
-            code[s] = f"p[{k}]"
+            code[s] = f"P[{k}]" if scalar else f"p[{k}]"
         return code
 
     def block(self, outputs, state: str = "y", trig: bool = True, extra_inputs=None):
@@ -252,18 +258,22 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         body, ops, "q"))
 
     # -- right-hand sides ---------------------------------------------------------
+    # Scalar cores: state, parameters and torques in, derivatives and aux out as
+    # tuples; the run loop keeps everything in registers (no arrays per step).
     ns = 2 * n
+    state_args = ", ".join(f"u{i}" for i in range(ns))
     forcing = eom.forcing()
     outs = [(mnames[i][j], eom.M[i, j]) for i, j in ijs]
     outs += [(f"b{i}", forcing[i]) for i in range(n)]
-    outs += [("aux[1]", bx), ("aux[2]", by)]
-    lines, ops = em.block(outs, state="y")
-    sol, sops = em.solve(n, mnames, [f"b{i}" for i in range(n)], [f"dy[{n + i}]" for i in range(n)])
-    body = lines + sol + [f"dy[{i}] = y[{n + i}]" for i in range(n)] + ["aux[0] = 0.0"]
+    outs += [("bx", bx), ("by", by)]
+    lines, ops = em.block(outs, state="s")
+    sol, sops = em.solve(n, mnames, [f"b{i}" for i in range(n)], [f"a{i}" for i in range(n)])
+    derivs = [f"u{n + i}" for i in range(n)] + [f"a{i}" for i in range(n)]
     kernels.append(Kernel(
-        "eval_free", "y, p, tau, dy, aux",
-        "All joints free: dy = f(y) for torques tau; aux = [0, body x (cm), body y (cm)].",
-        body, f"{ops}; solve: {sops}", ""))
+        "_deriv_free", f"{state_args}, P, T",
+        "All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)\n"
+        "    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples.",
+        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by)", inline=True))
 
     locked = eom.locked
     if locked is not None:
@@ -273,19 +283,18 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         outs = [(rn[a][b], M_rr[a, b]) for a in range(r) for b in range(a, r)]
         outs += [(f"b{a}", b_r[a]) for a in range(r)]
         outs += [(f"Mj{a}", M_jr[0, a]) for a in range(r)]
-        outs += [("hj", h_j), ("aux[1]", bx), ("aux[2]", by)]
-        lines, ops = em.block(outs, state="y")
+        outs += [("hj", h_j), ("bx", bx), ("by", by)]
+        lines, ops = em.block(outs, state="s")
         sol, sops = em.solve(r, rn, [f"b{a}" for a in range(r)], [f"a{a}" for a in range(r)])
-        body = lines + sol
+        hold = ["hold = " + " + ".join([f"Mj{a}*a{a}" for a in range(r)] + ["hj"])]
+        d = ["0.0"] * ns
         for a, i in enumerate(free):
-            body += [f"dy[{i}] = y[{n + i}]", f"dy[{n + i}] = a{a}"]
-        body += [f"dy[{locked}] = 0.0", f"dy[{n + locked}] = 0.0",
-                 "aux[0] = " + " + ".join([f"Mj{a}*a{a}" for a in range(r)] + ["hj"])]
+            d[i], d[n + i] = f"u{n + i}", f"a{a}"
         kernels.append(Kernel(
-            "eval_locked", "y, p, tau, dy, aux",
-            f"Joint {locked + 1} locked (its rate must be 0 in y): dy = f(y);\n"
-            f"    aux = [torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)].",
-            body, f"{ops}; solve: {sops}", ""))
+            "_deriv_locked", f"{state_args}, P, T",
+            f"Joint {locked + 1} locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and\n"
+            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)).",
+            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
 
     joints = spec.joints
     stop_names = []
@@ -313,6 +322,8 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "config": config,
         "n": n,
         "n_state": ns,
+        "n_params": len(ch.params),
+        "n_stops": len(stops_default) - 1,
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],
         "traj_rates": ["d" + j.coordinate for j in joints],

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 1c280831b411189c38d722d19f7679cf910c6a792446cf0c4d3541483474dbd3 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 8a72b53a25b992bc65662cf9dc8bab6b3036a615b95c6777f61db09b58486e22 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '1c280831b411189c38d722d19f7679cf910c6a792446cf0c4d3541483474dbd3'
+INPUTS_SHA256 = '8a72b53a25b992bc65662cf9dc8bab6b3036a615b95c6777f61db09b58486e22'
 
 N_JOINTS = 2
 N_STATE = 4
@@ -244,23 +244,24 @@ def initial_angles(x_cm, y_cm, p):
     return q
 
 
-@njit(cache=True, fastmath=False)
-def eval_free(y, p, tau, dy, aux):
-    """All joints free: dy = f(y) for torques tau; aux = [0, body x (cm), body y (cm)]."""
+@njit(cache=True, fastmath=False, inline='always')
+def _deriv_free(u0, u1, u2, u3, P, T):
+    """All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)
+    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples."""
     # ops: 5 add, 26 mul, 4 pow, 8 sub; solve: 2 div, 5 mul, 1 pow, 3 sub
-    l1 = p[0]
-    l2 = p[1]
-    m1 = p[2]
-    m2 = p[3]
-    g = p[4]
-    T1 = tau[0]
-    T2 = tau[1]
-    dtheta1 = y[2]
-    dtheta2 = y[3]
-    s1 = math.sin(y[0])
-    c1 = math.cos(y[0])
-    s2 = math.sin(y[1])
-    c2 = math.cos(y[1])
+    l1 = P[0]
+    l2 = P[1]
+    m1 = P[2]
+    m2 = P[3]
+    g = P[4]
+    T1 = T[0]
+    T2 = T[1]
+    dtheta1 = u2
+    dtheta2 = u3
+    s1 = math.sin(u0)
+    c1 = math.cos(u0)
+    s2 = math.sin(u1)
+    c2 = math.cos(u1)
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     x0 = l1*l1
@@ -277,64 +278,78 @@ def eval_free(y, p, tau, dy, aux):
     M11 = x2
     b0 = T1 + c12*g*l2*m2 - 2.0*dtheta1*dtheta2*x7 - dtheta2*dtheta2*x7 - g*m1*x5 - x5*x6
     b1 = T2 + dtheta1*dtheta1*x7 + x6*x8
-    aux[1] = x5 - x8
-    aux[2] = l1*s1 - l2*s12
+    bx = x5 - x8
+    by = l1*s1 - l2*s12
     z0 = 1.0/(M00)
     z1 = (-M01*b0*z0 + b1)/(-M01*M01*z0 + M11)
-    dy[2] = z0*(-M01*z1 + b0)
-    dy[3] = z1
-    dy[0] = y[2]
-    dy[1] = y[3]
-    aux[0] = 0.0
+    a0 = z0*(-M01*z1 + b0)
+    a1 = z1
+    return (u2, u3, a0, a1), (0.0, bx, by)
+
+
+@njit(cache=True, fastmath=False, inline='always')
+def _constraints(s, x, L, t_f):
+    """Stop-constraint values for state tuple s, aux tuple x, limits L (a run stops when one is <= 0)."""
+    return (s[0] - L[0], L[1] - s[0], s[1] - L[2], L[3] - s[1], x[2] - L[4],)
 
 
 @njit(cache=True, fastmath=False)
 def constraints(y, aux, stops, t_f, out):
     """Stop-constraint values (a run stops when one reaches <= 0), in STOP_REASONS[1:] order."""
-    out[0] = y[0] - stops[0]
-    out[1] = stops[1] - y[0]
-    out[2] = y[1] - stops[2]
-    out[3] = stops[3] - y[1]
-    out[4] = aux[2] - stops[4]
+    g = _constraints((y[0], y[1], y[2], y[3],), (aux[0], aux[1], aux[2]), (stops[0], stops[1], stops[2], stops[3], stops[4],), t_f)
+    for c in range(5):
+        out[c] = g[c]
 
 
-@njit(cache=True, fastmath=False)
-def _record(traj, row, t, y, aux):
+@njit(cache=True, fastmath=False, inline='always')
+def _record(traj, row, t, s, x):
     traj[row, 0] = t
-    for i in range(4):
-        traj[row, 1 + i] = y[i]
-    traj[row, 5] = aux[1]
-    traj[row, 6] = aux[2]
-    traj[row, 7] = aux[0]
+    traj[row, 1] = s[0]
+    traj[row, 2] = s[1]
+    traj[row, 3] = s[2]
+    traj[row, 4] = s[3]
+    traj[row, 5] = x[1]
+    traj[row, 6] = x[2]
+    traj[row, 7] = x[0]
 
 
 @njit(cache=True, fastmath=False)
-def _rk4_free(y, k1, h, p, tau, out, k2, k3, k4, tmp, aux):
-    """One classical RK4 step of size h (s) from y, whose slope k1 is given; result in out."""
+def eval_free(y, p, tau, dy, aux):
+    """Array form of _deriv_free: dy = f(y) for parameters p and torques tau; aux as there."""
+    d, x = _deriv_free(y[0], y[1], y[2], y[3], (p[0], p[1], p[2], p[3], p[4],), (tau[0], tau[1],))
+    dy[0] = d[0]
+    dy[1] = d[1]
+    dy[2] = d[2]
+    dy[3] = d[3]
+    aux[0] = x[0]
+    aux[1] = x[1]
+    aux[2] = x[2]
+
+
+@njit(cache=True, fastmath=False, inline='always')
+def _step_free(s, k1, h, P, T):
+    """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given."""
     hh = 0.5 * h
-    for i in range(4):
-        tmp[i] = y[i] + hh * k1[i]
-    eval_free(tmp, p, tau, k2, aux)
-    for i in range(4):
-        tmp[i] = y[i] + hh * k2[i]
-    eval_free(tmp, p, tau, k3, aux)
-    for i in range(4):
-        tmp[i] = y[i] + h * k3[i]
-    eval_free(tmp, p, tau, k4, aux)
+    k2, x = _deriv_free(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], P, T)
+    k3, x = _deriv_free(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], P, T)
+    k4, x = _deriv_free(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], P, T)
     h6 = h / 6.0
-    for i in range(4):
-        out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), )
 
 
 @njit(cache=True, fastmath=False)
 def rk4_step_free(y, h, p, tau):
-    """One RK4 step of size h (s) from state y with the free right-hand side."""
-    k1 = np.empty(4)
-    aux = np.empty(3)
-    eval_free(y, p, tau, k1, aux)
+    """One RK4 step of size h (s) from state y with the free right-hand side (returns a new array)."""
+    P = (p[0], p[1], p[2], p[3], p[4],)
+    T = (tau[0], tau[1],)
+    s = (y[0], y[1], y[2], y[3],)
+    k1, x = _deriv_free(s[0], s[1], s[2], s[3], P, T)
+    sn = _step_free(s, k1, h, P, T)
     out = np.empty(4)
-    _rk4_free(y, k1, h, p, tau, out, np.empty(4), np.empty(4),
-        np.empty(4), np.empty(4), aux)
+    out[0] = sn[0]
+    out[1] = sn[1]
+    out[2] = sn[2]
+    out[3] = sn[3]
     return out
 
 
@@ -348,11 +363,11 @@ def rhs_free(t, y, p, tau):
 
 
 @njit(cache=True, fastmath=False)
-def _locate_free(k, y, k1, h, ga, gb, p, tau, t_f, stops, ytmp, k2, k3, k4, tmp, aux, g):
+def _locate_free(k, s, k1, h, ga, gb, P, T, L, t_f):
     """Time tau in (0, h] at which stop constraint k reaches zero inside the step.
 
-    Illinois (modified regula falsi) on g_k(RK4(y, tau)), bracketed by
-    g_k(y) = ga > 0 and g_k(RK4(y, h)) = gb <= 0. Returns the smallest tau found
+    Illinois (modified regula falsi) on g_k(RK4(s, tau)), bracketed by
+    g_k(s) = ga > 0 and g_k(RK4(s, h)) = gb <= 0. Returns the smallest tau found
     with g_k <= 0, within 1e-14 s of the root.
     """
     a = 0.0
@@ -366,10 +381,9 @@ def _locate_free(k, y, k1, h, ga, gb, p, tau, t_f, stops, ytmp, k2, k3, k4, tmp,
         c = (a * fb - b * fa) / (fb - fa)
         if not (c > a and c < b):
             c = 0.5 * (a + b)
-        _rk4_free(y, k1, c, p, tau, ytmp, k2, k3, k4, tmp, aux)
-        eval_free(ytmp, p, tau, k2, aux)
-        constraints(ytmp, aux, stops, t_f, g)
-        fc = g[k]
+        sc = _step_free(s, k1, c, P, T)
+        kc, xc = _deriv_free(sc[0], sc[1], sc[2], sc[3], P, T)
+        fc = _constraints(sc, xc, L, t_f)[k]
         if fc <= 0.0:
             b = c
             fb = fc
@@ -397,32 +411,25 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     inside the limits, mode 2 on the first grid point past them (as a program
     that checks its constraints only after each step would).
 
+    The state, its slope and the constraint values live in registers (tuples):
+    each step evaluates the right-hand side four times, the fourth also being
+    the next step's first stage.
+
     Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
-    k1 = np.empty(4)
-    k1n = np.empty(4)
-    k2 = np.empty(4)
-    k3 = np.empty(4)
-    k4 = np.empty(4)
-    tmp = np.empty(4)
-    y = y0.copy()
-    yn = np.empty(4)
-    ytmp = np.empty(4)
-    aux = np.empty(3)
-    auxn = np.empty(3)
-    auxt = np.empty(3)
-    g = np.empty(5)
-    gn = np.empty(5)
-    gt = np.empty(5)
+    P = (p[0], p[1], p[2], p[3], p[4],)
+    T = (tau[0], tau[1],)
+    L = (stops[0], stops[1], stops[2], stops[3], stops[4],)
     event_mode = int(stops[EVENT_MODE_INDEX])
-    eval_free(y, p, tau, k1, aux)
-    constraints(y, aux, stops, t_f, g)
-    x_start = aux[1]
-    y_start = aux[2]
+    s = (y0[0], y0[1], y0[2], y0[3],)
+    k1, x = _deriv_free(s[0], s[1], s[2], s[3], P, T)
+    g = _constraints(s, x, L, t_f)
+    x_start = x[1]
+    y_start = x[2]
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, y, aux)
+        _record(traj, 0, 0.0, s, x)
         nrow = 1
     reason = 0
     for c in range(5):
@@ -435,56 +442,59 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
         nmax = int(math.ceil(t_max / h))
         reason = 6
         for step in range(nmax):
-            _rk4_free(y, k1, h, p, tau, yn, k2, k3, k4, tmp, auxt)
-            eval_free(yn, p, tau, k1n, auxn)
-            constraints(yn, auxn, stops, t_f, gn)
+            sn = _step_free(s, k1, h, P, T)
+            k1n, xn = _deriv_free(sn[0], sn[1], sn[2], sn[3], P, T)
+            gn = _constraints(sn, xn, L, t_f)
+            if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0:
+                s = sn
+                k1 = k1n
+                g = gn
+                x = xn
+                steps = step + 1
+                t_end = steps * h
+                if nrow < rows:
+                    _record(traj, nrow, t_end, s, x)
+                    nrow += 1
+                continue
+            # a constraint was crossed inside this step
             hit = -1
             best = h
             for c in range(5):
                 if gn[c] <= 0.0:
-                    tc = _locate_free(c, y, k1, h, g[c], gn[c], p, tau, t_f, stops,
-                                          ytmp, k2, k3, k4, tmp, auxt, gt)
+                    tc = _locate_free(c, s, k1, h, g[c], gn[c], P, T, L, t_f)
                     if hit < 0 or tc < best:
                         best = tc
                         hit = c
-            if hit >= 0:
-                reason = hit + 1
-                if event_mode == 1:
-                    # the last grid point still inside the limits
-                    t_end = step * h
-                    steps = step
-                    break
-                if event_mode == 0 and best < h:
-                    _rk4_free(y, k1, best, p, tau, yn, k2, k3, k4, tmp, auxt)
-                    eval_free(yn, p, tau, k1n, auxn)
-                t_end = step * h + (best if event_mode == 0 else h)
-                steps = step + 1
-                y, yn = yn, y
-                aux, auxn = auxn, aux
-                if nrow < rows:
-                    _record(traj, nrow, t_end, y, aux)
-                    nrow += 1
+            reason = hit + 1
+            if event_mode == 1:
+                # the last grid point still inside the limits
+                t_end = step * h
+                steps = step
                 break
-            y, yn = yn, y
-            k1, k1n = k1n, k1
-            g, gn = gn, g
-            aux, auxn = auxn, aux
+            if event_mode == 0 and best < h:
+                sn = _step_free(s, k1, best, P, T)
+                k1n, xn = _deriv_free(sn[0], sn[1], sn[2], sn[3], P, T)
+            t_end = step * h + (best if event_mode == 0 else h)
             steps = step + 1
-            t_end = steps * h
+            s = sn
+            x = xn
             if nrow < rows:
-                _record(traj, nrow, t_end, y, aux)
+                _record(traj, nrow, t_end, s, x)
                 nrow += 1
-    for i in range(4):
-        y_end[i] = y[i]
+            break
+    y_end[0] = s[0]
+    y_end[1] = s[1]
+    y_end[2] = s[2]
+    y_end[3] = s[3]
     out[0] = reason
     out[1] = t_end
     out[2] = x_start
     out[3] = y_start
-    out[4] = aux[1]
-    out[5] = aux[2]
+    out[4] = x[1]
+    out[5] = x[2]
     out[6] = steps
     out[7] = nrow
-    out[8] = aux[0]
+    out[8] = x[0]
 
 
 @njit(parallel=True, cache=True, fastmath=False)

@@ -45,7 +45,7 @@ def test_every_kernel_carries_an_op_count_and_parses(rendered):
         if name == "__init__.py":
             continue
         for fn in (n for n in tree.body if isinstance(n, ast.FunctionDef)):
-            if fn.name in ("mass_matrix", "eval_free", "eval_locked", "energy"):
+            if fn.name in ("mass_matrix", "_deriv_free", "_deriv_locked", "energy"):
                 seg = ast.get_source_segment(text, fn)
                 assert "# ops:" in seg and " mul" in seg
 
@@ -56,8 +56,8 @@ def _function_source(text, name):
     return ast.get_source_segment(text, fn)
 
 
-@pytest.mark.parametrize("module,n,rhs", [("two_link.py", 2, "eval_free"), ("three_link.py", 3, "eval_free"),
-                                           ("three_link.py", 3, "eval_locked")])
+@pytest.mark.parametrize("module,n,rhs", [("two_link.py", 2, "_deriv_free"), ("three_link.py", 3, "_deriv_free"),
+                                           ("three_link.py", 3, "_deriv_locked")])
 def test_rhs_computes_each_joint_sine_and_cosine_once(rendered, module, n, rhs):
     src = _function_source(rendered[module], rhs)
     assert src.count("math.sin(") <= n and src.count("math.cos(") <= n
