@@ -1,4 +1,4 @@
-# beetleleg_gen -- make test | make sweep | make derive | make audit | make bench
+# beetleleg_gen -- make test | make sweep | make derive | make audit | make forensics | make bench
 # Each target creates .venv and installs the project into it when missing.
 
 PYTHON ?= python3
@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
 
-.PHONY: all test sweep derive derive-check audit bench clean
+.PHONY: all test sweep derive derive-check audit forensics bench clean
 
 all: test
 
@@ -31,6 +31,9 @@ sweep: $(STAMP)
 
 audit: $(STAMP)
 	$(PY) -m beetleleg_gen.audit --out $(OUT)/audit
+
+forensics: $(STAMP)
+	$(PY) -m beetleleg_gen.forensics --out $(OUT)/forensics
 
 bench: $(STAMP)
 	$(PY) -m beetleleg_gen.bench --out $(OUT)/bench

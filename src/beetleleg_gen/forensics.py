@@ -1,0 +1,667 @@
+"""Forensic reproduction: which implementation choices produced the thesis's tables?
+
+The text-faithful models do not reproduce Tables 6.1 and 7.1 of Mallysetty
+(1992) to their printed digits. This module states *discrete, documented*
+alternatives to the text -- of the model (mass values, the printed mass
+placement), of the integration (fixed RK4 step h, stop detected on the step
+grid) and of the measurement (which point's travel, how often outputs were
+recorded) -- runs every combination within a budget against the published
+rows of Tables 6.1, 7.1 and 7.3, and ranks them by how many printed cells they
+reproduce *to the printed digit*: a value matches a printed ``52.6`` when it
+lies in ``[52.55, 52.65)`` (:func:`rounds_to`).
+
+No continuous parameter is fitted: every property takes one of a few values,
+each with a one-line rationale a reader can check against the thesis.
+
+Each property is one :class:`Option` list in :data:`PROPERTIES`; a
+:class:`Hypothesis` picks one option per property and maps onto the run
+options of :func:`beetleleg_gen.batch.run_batch` (model name, ``params``
+overrides, ``step_ms``, ``event_mode``) plus two measurement choices applied
+to the results (``point``: body or hip; ``record_ms``: outputs recorded only
+every k ms, and ``time_from``: time of travel from the step count or from the
+last record, both evaluated from :func:`beetleleg_gen.simulate.simulate`
+trajectory rows). Nothing here changes a module's state: parameters go through
+``Model.params(overrides)`` (a copy) and stops through
+``Model.stop_settings`` (a copy); the text-faithful model stays the default
+everywhere else.
+
+``python -m beetleleg_gen.forensics [--out DIR] [--budget N]`` writes
+``DIR/forensics.md`` and ``DIR/forensics.json`` (default ``out/forensics``).
+
+Examples
+--------
+>>> rounds_to(52.6049, 52.6, 1), rounds_to(52.65, 52.6, 1), rounds_to(52.55, 52.6, 1)
+(True, False, True)
+>>> BASELINE.name
+'text'
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+import itertools
+import math
+import re
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from beetleleg_gen.batch import initial_states, run_batch
+from beetleleg_gen.cli import ArgumentParser, run_cli
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.kernels import get_model
+from beetleleg_gen.output import OutputFolder, json_text
+from beetleleg_gen.thesis_data import ThesisRow, load_rows
+
+__all__ = ["Option", "Hypothesis", "PROPERTIES", "GRID_PROPERTIES", "BASELINE", "rounds_to", "printed_decimals",
+           "evaluate", "score", "search", "neighbourhood", "predictions", "render_markdown", "main"]
+
+#: tables whose published rows are scored; tables predicted in ``predictions``
+SCORED_TABLES = ("6.1", "7.1", "7.3")
+PREDICTED_TABLES = ("6.1", "7.1", "7.2", "7.3")
+COLUMNS = ("time_ms", "xtravel_mm", "ytravel_mm")
+DEFAULT_BUDGET = 5000
+
+
+@dataclass(frozen=True)
+class Option:
+    """One value of one property, with the reason it is a candidate.
+
+    ``value`` is what the run uses (a number, a model name, an event mode);
+    ``text`` marks the value the thesis's text states (the default models).
+    """
+
+    prop: str
+    value: object
+    label: str
+    rationale: str
+    text: bool = False
+
+
+def _opts(prop, *items):
+    return tuple(Option(prop, v, lab, why, txt) for v, lab, why, txt in items)
+
+
+#: every property and its candidate values; the text-faithful value first
+PROPERTIES: dict[str, tuple[Option, ...]] = {
+    "three_link_model": _opts(
+        "three_link_model",
+        ("three-link", "text", "ch. 5.1: tibia and femur masses at the centres of their links", True),
+        ("three-link-printed", "printed", "the printed coefficients a1..c10 imply the tibia mass at the end of "
+         "link 1 in kinetic energy, centre in potential (make audit)", False)),
+    "tibia_g": _opts(
+        "tibia_g",
+        (0.01, "0.01", "ch. 2.1: 'the tibia and femur have masses of 0.01gm each'", True),
+        (0.02, "0.02", "ch. 2.1: 'the hind leg has a mass of 0.02gm' -- the whole leg's mass on the tibia", False)),
+    "femur_g": _opts(
+        "femur_g",
+        (0.01, "0.01", "ch. 2.1: 0.01 g each (three-link only; the two-link femur is massless)", True),
+        (0.02, "0.02", "ch. 2.1: the whole leg's 0.02 g on the femur (three-link only)", False)),
+    "body_g": _opts(
+        "body_g",
+        (1.1, "1.1", "ch. 2.1: 'the total mass of the beetle is 1.1gm', all at the body", True),
+        (1.08, "1.08", "total 1.1 g minus the leg's 0.02 g", False),
+        (1.12, "1.12", "body 1.1 g plus the leg's 0.02 g", False)),
+    "g_cm_s2": _opts(
+        "g_cm_s2",
+        (981.0, "981", "standard gravity in cgs, as in the specs", True),
+        (980.0, "980", "the textbook rounding 980 cm/s^2", False)),
+    "step_ms": _opts(
+        "step_ms",
+        (0.1, "0.1", "the project's default fixed RK4 step (ch. 3.2 gives no value)", True),
+        (0.05, "0.05", "a finer fixed step", False),
+        (0.01, "0.01", "a fine fixed step (close to the located stop)", False),
+        (0.2, "0.2", "a coarser fixed step", False),
+        (0.5, "0.5", "a coarse fixed step", False),
+        (1.0, "1", "1 ms, the coarsest plausible step for ~10-60 ms runs", False)),
+    "stop": _opts(
+        "stop",
+        ("located", "located", "the stop root-found inside the last step (project default)", True),
+        ("grid_before", "grid_before", "App. B: constraints checked after each step; last step inside the limits "
+         "kept", False),
+        ("grid_after", "grid_after", "App. B: constraints checked after each step; the run ends on the first step "
+         "past a limit and time of travel = steps x h", False)),
+    "point": _opts(
+        "point",
+        ("body", "body", "ch. 2.3: xtravel/ytravel of the centre of mass", True),
+        ("hip", "hip", "travel of the coxa (end of link 2) instead; same as body for the two-link model", False)),
+    "record_ms": _opts(
+        "record_ms",
+        (None, "every step", "outputs taken from the final state", True),
+        (0.5, "0.5", "outputs recorded every 0.5 ms; travel from the last record before the stop, time from the "
+         "step count", False),
+        (1.0, "1", "outputs recorded every 1 ms (same rule)", False),
+        (2.0, "2", "outputs recorded every 2 ms (same rule)", False)),
+    "time_from": _opts(
+        "time_from",
+        ("steps", "steps", "time of travel = steps x h of the run (the stop rule decides the last step)", True),
+        ("record", "record", "time of travel = time of the last recorded output (with record_ms; else as steps)",
+         False)),
+}
+
+#: properties searched exhaustively (``record_ms`` and ``time_from`` need one trajectory per run: they are
+#: tried around the grid's best and on its top 10 only)
+GRID_PROPERTIES = ("three_link_model", "tibia_g", "femur_g", "body_g", "g_cm_s2", "step_ms", "stop", "point")
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One option per property (``choices``: property -> value).
+
+    Examples
+    --------
+    >>> h = BASELINE.with_(stop="grid_after", femur_g=0.02)
+    >>> h.name
+    'femur_g=0.02 stop=grid_after'
+    >>> h.run_options("two-link")["params"]
+    {'m1_g': 0.01, 'm2_g': 1.1, 'g_cm_s2': 981.0}
+    """
+
+    choices: tuple[tuple[str, object], ...]
+
+    @property
+    def values(self) -> dict:
+        return dict(self.choices)
+
+    def option(self, prop: str) -> Option:
+        v = self.values[prop]
+        return next(o for o in PROPERTIES[prop] if o.value == v)
+
+    @property
+    def changed(self) -> list[Option]:
+        """The options that differ from the text, in :data:`PROPERTIES` order."""
+        return [self.option(p) for p in PROPERTIES if not self.option(p).text]
+
+    @property
+    def name(self) -> str:
+        ch = self.changed
+        return " ".join(f"{o.prop}={o.label}" for o in ch) if ch else "text"
+
+    @property
+    def rationale(self) -> str:
+        ch = self.changed
+        return "; ".join(f"{o.prop}={o.label}: {o.rationale}" for o in ch) if ch else "the text-faithful models"
+
+    def with_(self, **changes) -> "Hypothesis":
+        v = self.values
+        for k, x in changes.items():
+            if k not in PROPERTIES:
+                raise InputError(f"unknown property {k!r}; allowed: {', '.join(PROPERTIES)}")
+            if not any(o.value == x for o in PROPERTIES[k]):
+                raise InputError(f"{k} = {x!r} is not a listed option")
+            v[k] = x
+        return Hypothesis(tuple((p, v[p]) for p in PROPERTIES))
+
+    def model_name(self, base: str) -> str:
+        return self.values["three_link_model"] if base == "three-link" else base
+
+    def run_options(self, base: str) -> dict:
+        """``run_batch``/``simulate`` keyword options for a row of model ``base``."""
+        v = self.values
+        if base == "two-link":
+            params = {"m1_g": v["tibia_g"], "m2_g": v["body_g"], "g_cm_s2": v["g_cm_s2"]}
+        else:
+            params = {"m1_g": v["tibia_g"], "m2_g": v["femur_g"], "m3_g": v["body_g"], "g_cm_s2": v["g_cm_s2"]}
+        return {"params": params, "step_ms": v["step_ms"], "event_mode": v["stop"]}
+
+
+BASELINE = Hypothesis(tuple((p, PROPERTIES[p][0].value) for p in PROPERTIES))
+
+
+# -- the matching rule ------------------------------------------------------------------
+def rounds_to(value: float, printed: float, decimals: int) -> bool:
+    """True when ``value`` rounds to ``printed`` shown with ``decimals`` decimals: ``[p - u/2, p + u/2)``.
+
+    The value is first rounded to 9 decimals so that grid times such as
+    ``52.65000000000001`` count as 52.65.
+    """
+    if value is None or not math.isfinite(value):
+        return False
+    half = 0.5 * 10.0 ** (-decimals)
+    v = round(float(value), 9)
+    return round(printed - half, 9) <= v < round(printed + half, 9)
+
+
+@functools.lru_cache(maxsize=None)
+def printed_decimals() -> dict:
+    """Decimals printed in every published cell, from the data file's text (``9.0`` has 1, ``18`` has 0).
+
+    Returns
+    -------
+    dict
+        ``(table, set, T2, t_f) -> {column: decimals}``.
+    """
+    text = importlib.resources.files("beetleleg_gen").joinpath("data", "thesis_tables.toml").read_text("utf-8")
+    out = {}
+    for block in re.split(r"^\[\[row\]\]\s*$", text, flags=re.M)[1:]:
+        def field(k):
+            m = re.search(rf"^\s*{k}\s*=\s*([^\s#]+)", block, re.M)
+            return m.group(1) if m else None
+        tf = field("t_f")
+        key = (field("table").strip('"'), int(field("set")), float(field("T2")), None if tf is None else float(tf))
+        out[key] = {c: (len(s.split(".")[1]) if "." in s else 0) for c in COLUMNS if (s := field(c)) is not None}
+    return out
+
+
+def row_key(r: ThesisRow):
+    return (r.table, r.set, float(r.T2), r.t_f)
+
+
+# -- running a hypothesis --------------------------------------------------------------
+def _hip(angles: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hip (end of link 2) relative to the foot, mm, from theta1, theta2 (thesis A.1: x = l1 c1 - l2 c12)."""
+    th1, th2 = angles[..., 0], angles[..., 1]
+    return (p[0] * np.cos(th1) - p[1] * np.cos(th1 + th2)) * 10.0, (p[0] * np.sin(th1) - p[1] * np.sin(th1 + th2)) * 10.0
+
+
+@functools.lru_cache(maxsize=4096)
+def _batch(model: str, rows: tuple, params: tuple, step_ms: float, event_mode: str) -> dict:
+    m = get_model(model)
+    xs = [r.x_mm for r in rows]
+    ys = [r.y_mm for r in rows]
+    tf = [r.t_f for r in rows] if m.friction_joint >= 0 else None
+    pd = dict(params)
+    res = run_batch(m, xs, ys, [r.T2 for r in rows], tf, step_ms=step_ms, params=pd, event_mode=event_mode)
+    y0, _ = initial_states(m, xs, ys, pd)
+    p = m.params(pd)
+    hx0, hy0 = _hip(y0[:, :m.n], p)
+    hx1, hy1 = _hip(res.y_end[:, :m.n], p)
+    return {"time_ms": res.time_ms.copy(), "body": (res.xtravel_mm.copy(), res.ytravel_mm.copy()),
+            "hip": (hx1 - hx0, hy1 - hy0), "reason": res.stop_reasons}
+
+
+def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: str, time_from: str = "steps"):
+    from beetleleg_gen.simulate import simulate
+
+    m = get_model(model)
+    r = simulate(m, row.x_mm, row.y_mm, row.T2, row.t_f if m.friction_joint >= 0 else None, trajectory=True,
+                 step_ms=opts["step_ms"], params=opts["params"], event_mode=opts["event_mode"])
+    traj = r.trajectory
+    cols = m.module.TRAJ_COLUMNS
+    n = max(1, int(round(record_ms / opts["step_ms"])))
+    last = ((len(traj) - 2) // n) * n if len(traj) > 1 else 0  # last record strictly before the stop row
+    if point == "hip":
+        p = m.params(opts["params"])
+        ang = traj[:, [cols.index("theta1"), cols.index("theta2")]]
+        x, y = _hip(ang, p)
+    else:
+        x, y = traj[:, cols.index("body_x_cm")] * 10.0, traj[:, cols.index("body_y_cm")] * 10.0
+    t = traj[last, cols.index("t_s")] * 1e3 if time_from == "record" else r.time_ms
+    return t, x[last] - x[0], y[last] - y[0]
+
+
+def evaluate(hyp: Hypothesis, rows) -> list[dict]:
+    """Results of ``hyp`` for ``rows`` (ThesisRow): one dict per row with ``time_ms, xtravel_mm, ytravel_mm``."""
+    rows = list(rows)
+    out: list[dict | None] = [None] * len(rows)
+    v = hyp.values
+    groups: dict[str, list[int]] = {}
+    for i, r in enumerate(rows):
+        groups.setdefault(r.model, []).append(i)
+    for base, idx in groups.items():
+        opts = hyp.run_options(base)
+        model = hyp.model_name(base)
+        if v["record_ms"] is None:
+            b = _batch(model, tuple(rows[i] for i in idx), tuple(sorted(opts["params"].items())),
+                       float(opts["step_ms"]), opts["event_mode"])
+            xs, ys = b[v["point"]]
+            for k, i in enumerate(idx):
+                out[i] = {"time_ms": float(b["time_ms"][k]), "xtravel_mm": float(xs[k]), "ytravel_mm": float(ys[k])}
+        else:
+            for i in idx:
+                t, x, y = _recorded(model, rows[i], opts, v["record_ms"], v["point"], v["time_from"])
+                out[i] = {"time_ms": float(t), "xtravel_mm": float(x), "ytravel_mm": float(y)}
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def published_rows() -> tuple[ThesisRow, ...]:
+    return tuple(r for t in SCORED_TABLES for r in load_rows(t) if not r.withheld)
+
+
+def score(hyp: Hypothesis, rows=None) -> dict:
+    """Agreement of ``hyp`` with the published cells, per table and column.
+
+    Returns
+    -------
+    dict
+        ``name, matches`` (total), ``cells``, ``tables``: ``{table: {column: {matches, n, median_abs,
+        worst_abs, median_rel_pct}}}``, ``median_rel_x_pct`` (all xtravel cells).
+    """
+    rows = published_rows() if rows is None else tuple(rows)
+    res = evaluate(hyp, rows)
+    dec = printed_decimals()
+    tables: dict = {}
+    total = cells = 0
+    rel_x = []
+    for r, got in zip(rows, res):
+        for c in COLUMNS:
+            pv = getattr(r, c)
+            if pv is None:
+                continue
+            ok = rounds_to(got[c], pv, dec[row_key(r)][c])
+            d = tables.setdefault(r.table, {}).setdefault(c, {"m": 0, "err": [], "rel": []})
+            d["m"] += ok
+            e = got[c] - pv
+            d["err"].append(abs(e) if math.isfinite(e) else math.inf)
+            if pv != 0:
+                d["rel"].append(abs(e / pv) * 100 if math.isfinite(e) else math.inf)
+            if c == "xtravel_mm":
+                rel_x.append(d["rel"][-1])
+            total += ok
+            cells += 1
+    summary = {t: {c: {"matches": d["m"], "n": len(d["err"]), "median_abs": float(np.median(d["err"])),
+                       "worst_abs": float(np.max(d["err"])),
+                       "median_rel_pct": float(np.median(d["rel"])) if d["rel"] else math.nan}
+                   for c, d in cols.items()} for t, cols in tables.items()}
+    return {"name": hyp.name, "matches": total, "cells": cells, "tables": summary,
+            "median_rel_x_pct": float(np.median(rel_x)) if rel_x else math.nan}
+
+
+def _rank_key(s: dict):
+    """Most matched cells first; ties: fewer changes from the text, smaller xtravel error, name."""
+    changed = 0 if s["name"] == "text" else len(s["name"].split(" "))
+    return (-s["matches"], changed, round(s["median_rel_x_pct"], 9), s["name"])
+
+
+def grid(budget: int) -> tuple[list[Hypothesis], int]:
+    """The hypotheses searched: the full product of :data:`GRID_PROPERTIES` when it fits ``budget``,
+    else all with at most k properties changed from the text, k as large as fits. Returns (list, k or -1)."""
+    if budget < 1:
+        raise InputError(f"budget = {budget} must be >= 1")
+    axes = [PROPERTIES[p] for p in GRID_PROPERTIES]
+    everything = [BASELINE.with_(**{o.prop: o.value for o in combo}) for combo in itertools.product(*axes)]
+    if len(everything) <= budget:
+        return everything, -1
+    by_k: dict[int, list[Hypothesis]] = {}
+    for h in everything:
+        by_k.setdefault(len(h.changed), []).append(h)
+    chosen: list[Hypothesis] = []
+    k = 0
+    while k in by_k and len(chosen) + len(by_k[k]) <= budget:
+        chosen += by_k[k]
+        k += 1
+    return chosen, k - 1
+
+
+def search(budget: int = DEFAULT_BUDGET) -> dict:
+    """Score every hypothesis of :func:`grid`; ranked best first."""
+    hyps, k = grid(budget)
+    scores = sorted((score(h) | {"hypothesis": h} for h in hyps), key=_rank_key)
+    return {"ranked": scores, "searched": len(hyps), "max_changed": k}
+
+
+def neighbourhood(best: Hypothesis) -> dict:
+    """For each property, ``best`` with each of its options: how sharply the data pick the value."""
+    out = {}
+    for prop, options in PROPERTIES.items():
+        out[prop] = [score(best.with_(**{prop: o.value})) | {"value": o.label, "chosen": o.value == best.values[prop]}
+                     for o in options]
+    return out
+
+
+def predictions(hyp: Hypothesis) -> list[dict]:
+    """``hyp`` run on every row (published and withheld) of Tables 6.1, 7.1, 7.2, 7.3."""
+    rows = [r for t in PREDICTED_TABLES for r in load_rows(t)]
+    res = evaluate(hyp, rows)
+    return [{"table": r.table, "set": r.set, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f,
+             "withheld": r.withheld, **{c: _round(g[c]) for c in COLUMNS}} for r, g in zip(rows, res)]
+
+
+# -- report -----------------------------------------------------------------------------
+def _round(x, nd=6):
+    if isinstance(x, float):
+        return None if not math.isfinite(x) else round(x, nd) + 0.0
+    if isinstance(x, dict):
+        return {k: _round(v, nd) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_round(v, nd) for v in x]
+    return x
+
+
+def _cell(s: dict, table: str, col: str) -> str:
+    d = s["tables"].get(table, {}).get(col)
+    return "-" if d is None else f"{d['matches']}/{d['n']}"
+
+
+def _ranking_table(ranked: list[dict], top: int) -> list[str]:
+    head = ("| rank | hypothesis | matched | 6.1 time | 6.1 x | 6.1 y | 7.1 time | 7.1 x | 7.1 y | 7.3 (t/x/y) | "
+            "6.1 x med % / worst mm | 7.1 x med % / worst mm | 6.1 time worst ms |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for i, s in enumerate(ranked[:top], 1):
+        t = s["tables"]
+        x61, x71 = t["6.1"]["xtravel_mm"], t["7.1"]["xtravel_mm"]
+        w61 = x61["worst_abs"]
+        lines.append(
+            f"| {i} | `{s['name']}` | {s['matches']}/{s['cells']} | {_cell(s, '6.1', 'time_ms')} | "
+            f"{_cell(s, '6.1', 'xtravel_mm')} | {_cell(s, '6.1', 'ytravel_mm')} | {_cell(s, '7.1', 'time_ms')} | "
+            f"{_cell(s, '7.1', 'xtravel_mm')} | {_cell(s, '7.1', 'ytravel_mm')} | "
+            f"{'/'.join(_cell(s, '7.3', c) for c in COLUMNS)} | {x61['median_rel_pct']:.2f} / {w61:.2f} mm | "
+            f"{x71['median_rel_pct']:.2f} / {x71['worst_abs']:.3f} mm | {t['6.1']['time_ms']['worst_abs']:.3f} |")
+    return lines
+
+
+def render_markdown(result: dict) -> str:
+    """``forensics.md`` from the result of :func:`run` (a reader of the thesis can follow it)."""
+    best = result["best"]
+    ranked = result["ranked"]
+    L = ["# Forensics: which program produced the thesis's tables?", "",
+         "Mallysetty (1992), Tables 6.1 (two-link), 7.1 and 7.3 (three-link): every published cell against "
+         "discrete, documented alternatives to the text (`beetleleg_gen/forensics.py`, `PROPERTIES`). A model "
+         "value *matches* a printed cell when it rounds to the printed digits (52.6 matches [52.55, 52.65); "
+         "'9.0' has one decimal, '18' none). No continuous parameter is fitted.", "",
+         f"Searched: {result['searched']} hypotheses (the full product of {', '.join(GRID_PROPERTIES)}"
+         + ("" if result["max_changed"] < 0 else f", at most {result['max_changed']} properties changed from the "
+            "text, to fit the budget") + f") x {result['rows']} published rows. `record_ms` (outputs recorded only "
+         "every k ms) and `time_from` need one trajectory per run: they are evaluated from "
+         "`simulate(..., trajectory=True)` rows (the last row whose step index is a multiple of k/h, strictly "
+         "before the stop row; time of travel from the step count unless `time_from=record`), around the "
+         "grid's best hypothesis and on its top 10. The runs of the grid use the batch kernel; hip travel is "
+         "computed from the start and end angles.", "",
+         "## Ranking (top 10)", "",
+         "Counts are matched cells / published cells; x columns: median relative error and worst absolute "
+         "error of xtravel.", ""]
+    L += _ranking_table(ranked, 10)
+    L += ["", f"Ranked: the {result['searched']} grid hypotheses plus the top 10 of them with each `record_ms` "
+          f"option ({result['searched_extra']} more). "
+          f"The text-faithful models (`text`) rank {result['text_rank']} of {len(ranked)} "
+          f"({result['text_score']['matches']}/{result['text_score']['cells']} cells).", "",
+          "### Best per table", "", "Each table on its own (ties broken as in the overall ranking; for Table 6.1 only the properties a "
+          "two-link run sees are named):", "",
+          "| table | rank | hypothesis | matched | time | xtravel | ytravel |", "|---|---|---|---|---|---|---|"]
+    for t, entries in result["best_per_table"].items():
+        for i, e in enumerate(entries, 1):
+            L.append(f"| {t} | {i} | `{e['name']}` | {e['matches']}/{e['cells']} | "
+                     + " | ".join(e["columns"].get(c, "-") for c in COLUMNS) + " |")
+    L += ["", "## Best hypothesis", "", f"`{best['name']}`", ""]
+    for o in result["best_options"]:
+        L.append(f"* **{o['prop']} = {o['label']}** — {o['rationale']}")
+    L += ["", "## Identification: each property of the best hypothesis against its alternatives", "",
+          "Each row is the best hypothesis with one property changed (all else kept).", ""]
+    for prop, entries in result["neighbourhood"].items():
+        L += [f"### {prop}", "", "| value | matched | 6.1 time | 6.1 x | 6.1 y | 7.1 time | 7.1 x | 7.1 y | "
+              "x median rel. err. (all) |", "|---|---|---|---|---|---|---|---|---|"]
+        for e in entries:
+            mark = " (chosen)" if e["chosen"] else ""
+            L.append(f"| {e['value']}{mark} | {e['matches']}/{e['cells']} | {_cell(e, '6.1', 'time_ms')} | "
+                     f"{_cell(e, '6.1', 'xtravel_mm')} | {_cell(e, '6.1', 'ytravel_mm')} | "
+                     f"{_cell(e, '7.1', 'time_ms')} | {_cell(e, '7.1', 'xtravel_mm')} | "
+                     f"{_cell(e, '7.1', 'ytravel_mm')} | {e['median_rel_x_pct']:.2f} % |")
+        L.append("")
+    L += ["## The issue's bar", ""]
+    for k, v in result["bar"].items():
+        L.append(f"* {k}: {v}")
+    L += ["", "## Row by row (best hypothesis, published rows)", "",
+          "| table | set | x, y | T2 | time (thesis → best) | xtravel | ytravel |", "|---|---|---|---|---|---|---|"]
+    for p in result["rows_detail"]:
+        def c(col):
+            ok = "" if p[col + "_match"] else " ✗"
+            th = "-" if p["thesis_" + col] is None else f"{p['thesis_' + col]:g}"
+            return f"{th} → {p[col]:.3f}{ok}" if p[col] is not None else f"{th} → -"
+        L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {c('time_ms')} | "
+                 f"{c('xtravel_mm')} | {c('ytravel_mm')} |")
+    L += ["", "## Predictions for the withheld rows (best hypothesis)", "",
+          "| table | set | x, y | T2 | t_f | time_ms | xtravel_mm | ytravel_mm |", "|---|---|---|---|---|---|---|---|"]
+    for p in result["predictions"]:
+        if p["withheld"]:
+            L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {p['t_f']:g} | "
+                     + " | ".join("-" if p[c] is None else f"{p[c]:.3f}" for c in COLUMNS) + " |")
+    L += ["", "## Findings and what they do not explain", ""] + [f"* {f}" for f in result["findings"]] + [""]
+    return "\n".join(L)
+
+
+def _findings(result: dict) -> list[str]:
+    """Plain statements derived from the numbers (no hand-written claims about values)."""
+    best = result["best_hyp"]
+    nb = result["neighbourhood"]
+    out = []
+    for prop in PROPERTIES:
+        entries = nb[prop]
+        chosen = next(e for e in entries if e["chosen"])
+        others = [e for e in entries if not e["chosen"]]
+        if not others:
+            continue
+        runner = max(others, key=lambda e: e["matches"])
+        gap = chosen["matches"] - runner["matches"]
+        verdict = ("identified" if gap >= 5 else "weakly preferred" if gap > 0 else "not identified (tie)"
+                   if gap == 0 else "not the best single change")
+        out.append(f"{prop} = {best.option(prop).label}: {chosen['matches']} matched cells vs "
+                   f"{runner['matches']} for the next option ({runner['value']}): {verdict}.")
+    by_set: dict = {}
+    for d in result["rows_detail"]:
+        by_set.setdefault((d["table"], d["set"]), []).append(d)
+    for (table, st), ds in sorted(by_set.items()):
+        for col in ("time_ms", "xtravel_mm"):
+            pub = [d["thesis_" + col] for d in ds]
+            if len(pub) < 3 or any(v is None for v in pub):
+                continue
+            sp = np.sign(np.diff(pub))
+            if len(set(sp[sp != 0])) > 1:
+                got = [d[col] for d in ds]
+                same = bool(np.array_equal(sp, np.sign(np.diff(got))))
+                out.append(f"Table {table} set {st} {col} is not monotonic in T2 as printed "
+                           f"({' '.join(f'{v:g}' for v in pub)}); the best hypothesis gives "
+                           f"{' '.join(f'{v:.3f}' for v in got)}: the pattern of rises and falls is "
+                           + ("reproduced." if same else "not reproduced."))
+    s = result["best"]
+    t61, t71 = s["tables"]["6.1"], s["tables"]["7.1"]
+    out.append(f"Still unexplained: xtravel is matched in {t61['xtravel_mm']['matches']}/{t61['xtravel_mm']['n']} "
+               f"rows of Table 6.1 and {t71['xtravel_mm']['matches']}/{t71['xtravel_mm']['n']} of Table 7.1 "
+               f"(median errors {t61['xtravel_mm']['median_rel_pct']:.2f} % and "
+               f"{t71['xtravel_mm']['median_rel_pct']:.2f} %).")
+    return out
+
+
+def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
+    """The whole forensic search; a JSON-ready dict (plus ``best_hyp``)."""
+    found = search(budget)
+    ranked = found["ranked"]
+    best_hyp = ranked[0]["hypothesis"]
+    # measurement options not in the grid: try them around the grid's best, keep one only if it scores better
+    nb = neighbourhood(best_hyp)
+    for prop in PROPERTIES:
+        if prop not in GRID_PROPERTIES:
+            top = min(nb[prop], key=_rank_key)
+            if not top["chosen"]:
+                best_hyp = best_hyp.with_(**{prop: next(o.value for o in PROPERTIES[prop] if o.label == top["value"])})
+                nb = neighbourhood(best_hyp)
+    # the measurement options outside the grid, on the grid's top 10: they join the ranking
+    extra = [score(h) | {"hypothesis": h} for s in found["ranked"][:10]
+             for o in PROPERTIES["record_ms"] if o.value is not None
+             for h in [s["hypothesis"].with_(record_ms=o.value)]]
+    ranked = sorted(ranked + extra, key=_rank_key)
+    per_table = {}
+    for t in SCORED_TABLES:
+        # a two-link table does not see the three-link options (nor body vs hip: the same point there)
+        skip = ("three_link_model", "femur_g", "point") if t == "6.1" else ()
+        def tkey(sc, t=t):
+            return (-sum(c["matches"] for c in sc["tables"][t].values()),) + _rank_key(sc)
+        seen, entries = set(), []
+        for sc in sorted(ranked, key=tkey):
+            h = sc["hypothesis"]
+            name = " ".join(f"{o.prop}={o.label}" for o in h.changed if o.prop not in skip) or "text"
+            if name in seen:
+                continue
+            seen.add(name)
+            entries.append({"name": name, "matches": sum(c["matches"] for c in sc["tables"][t].values()),
+                            "cells": sum(c["n"] for c in sc["tables"][t].values()),
+                            "columns": {c: f"{d['matches']}/{d['n']}" for c, d in sc["tables"][t].items()}})
+            if len(entries) == 5:
+                break
+        per_table[t] = entries
+    best = score(best_hyp)
+    text_names = [s["name"] for s in ranked]
+    text_score = score(BASELINE)
+    rows = published_rows()
+    res = evaluate(best_hyp, rows)
+    dec = printed_decimals()
+    detail = []
+    for r, g in zip(rows, res):
+        d = {"table": r.table, "set": r.set, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f}
+        for c in COLUMNS:
+            d[c] = _round(g[c])
+            d["thesis_" + c] = getattr(r, c)
+            d[c + "_match"] = getattr(r, c) is not None and rounds_to(g[c], getattr(r, c), dec[row_key(r)][c])
+        detail.append(d)
+    t61 = [d for d in detail if d["table"] == "6.1"]
+    t71 = [d for d in detail if d["table"] == "7.1"]
+    worst61 = max(abs(d["time_ms"] - d["thesis_time_ms"]) for d in t61)
+    bar = {
+        "Table 7.1 time to the printed digit (>= 29 of 30)":
+            f"{sum(d['time_ms_match'] for d in t71)} of {len(t71)} -> "
+            + ("met" if sum(d["time_ms_match"] for d in t71) >= 29 else "not met"),
+        "Table 6.1 time within 0.2 ms in every row":
+            f"worst {worst61:.3f} ms -> " + ("met" if worst61 <= 0.2 + 1e-9 else "not met"),
+        "xtravel median error < 0.5 % in both tables":
+            f"6.1 {best['tables']['6.1']['xtravel_mm']['median_rel_pct']:.2f} %, 7.1 "
+            f"{best['tables']['7.1']['xtravel_mm']['median_rel_pct']:.2f} % -> "
+            + ("met" if max(best["tables"][t]["xtravel_mm"]["median_rel_pct"] for t in ("6.1", "7.1")) < 0.5
+               else "not met"),
+    }
+    result = {
+        "searched": found["searched"], "searched_extra": len(extra), "max_changed": found["max_changed"], "budget": budget, "rows": len(rows),
+        "ranked": [{k: v for k, v in s.items() if k != "hypothesis"} | {"rationale": s["hypothesis"].rationale,
+                    "choices": {k: v for k, v in s["hypothesis"].choices}} for s in ranked],
+        "best": best | {"rationale": best_hyp.rationale, "choices": dict(best_hyp.choices)},
+        "best_options": [{"prop": o.prop, "label": o.label, "rationale": o.rationale} for o in best_hyp.changed],
+        "neighbourhood": nb, "text_score": text_score, "text_rank": text_names.index("text") + 1,
+        "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp), "best_hyp": best_hyp,
+    }
+    result["findings"] = _findings(result)
+    return result
+
+
+def json_result(result: dict, top: int = 50) -> dict:
+    """The ``forensics.json`` content: floats rounded to 6 decimals, the top ``top`` of the ranking."""
+    keep = {k: v for k, v in result.items() if k != "best_hyp"}
+    keep["ranked"] = keep["ranked"][:top]
+    return _round(keep)
+
+
+def main(argv=None) -> int:
+    """Command-line entry point."""
+    parser = ArgumentParser(prog="beetleleg_gen.forensics", description=__doc__.split("\n")[0])
+    parser.add_argument("--out", default="out/forensics", help="output folder (default out/forensics)")
+    parser.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
+                        help=f"most hypotheses searched (default {DEFAULT_BUDGET})")
+    args = parser.parse_args(argv)
+    if args.budget < 1:
+        raise InputError(f"--budget = {args.budget} must be >= 1")
+    t0 = time.perf_counter()
+    folder = OutputFolder(args.out)
+    with folder:
+        result = run(args.budget)
+        folder.write_text("forensics.md", render_markdown(result))
+        folder.write_text("forensics.json", json_text(json_result(result)))
+        target = folder.commit({"tool": "beetleleg_gen.forensics"})
+    dt = time.perf_counter() - t0
+    print(f"forensics: wrote {target}/ (forensics.md, forensics.json), {result['searched']} hypotheses, "
+          f"best: {result['best']['name']} in {dt:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli("beetleleg_gen.forensics", main))

@@ -1,0 +1,191 @@
+"""Forensic reproduction (beetleleg_gen.forensics): hypotheses, matching rule, ranking, predictions, CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from beetleleg_gen import forensics as F
+from beetleleg_gen.batch import run_batch
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.kernels import get_model
+from beetleleg_gen.thesis_data import load_rows
+
+#: the best-ranked hypothesis of the full search (python -m beetleleg_gen.forensics)
+BEST = F.BASELINE.with_(three_link_model="three-link-printed", femur_g=0.02, stop="grid_after", record_ms=1.0)
+
+_DEFAULT_CASES = [("two-link", 6.0, 8.0, 1450.0, None), ("three-link", 6.0, 8.0, 1400.0, 10.0)]
+_CHILD = """
+import json, sys
+from beetleleg_gen.batch import run_batch
+out = []
+for model, x, y, T2, tf in json.loads(sys.argv[1]):
+    r = run_batch(model, [x], [y], [T2], None if tf is None else [tf])
+    out.append([float(r.time_ms[0]).hex(), float(r.xtravel_mm[0]).hex(), float(r.ytravel_mm[0]).hex()])
+assert "beetleleg_gen.forensics" not in sys.modules
+print(json.dumps(out))
+"""
+
+
+# -- the matching rule -------------------------------------------------------------------
+@pytest.mark.parametrize("value, printed, decimals, ok", [
+    (52.55, 52.6, 1, True), (52.6049, 52.6, 1, True), (52.649999, 52.6, 1, True),
+    (52.65, 52.6, 1, False), (52.5499, 52.6, 1, False), (52.65000000000001, 52.6, 1, False),
+    (-0.25, -0.2, 1, True), (-0.1500001, -0.2, 1, True), (-0.15, -0.2, 1, False),
+    (17.5, 18.0, 0, True), (18.49, 18.0, 0, True), (18.5, 18.0, 0, False),
+    (1.295, 1.30, 2, True), (1.305, 1.30, 2, False), (float("nan"), 1.0, 1, False), (None, 1.0, 1, False),
+])
+def test_rounds_to_printed_digits(value, printed, decimals, ok):
+    assert F.rounds_to(value, printed, decimals) is ok
+
+
+def test_printed_decimals_come_from_the_data_file_text():
+    dec = F.printed_decimals()
+    assert dec[("6.1", 4, 1500.0, None)]["xtravel_mm"] == 1          # printed "9.0"
+    assert dec[("7.1", 6, 1300.0, 10.0)]["time_ms"] == 0             # printed "18"
+    assert dec[("7.1", 5, 1500.0, 10.0)]["xtravel_mm"] == 2          # printed "1.30"
+    assert dec[("7.1", 4, 1700.0, 10.0)]["ytravel_mm"] == 3          # printed "-0.001"
+    assert "ytravel_mm" not in dec[("6.1", 7, 1900.0, None)]         # no value printed
+    for r in load_rows():
+        if not r.withheld:
+            assert set(dec[F.row_key(r)]) == {c for c in F.COLUMNS if getattr(r, c) is not None}
+
+
+# -- hypotheses --------------------------------------------------------------------------
+def test_every_option_is_documented_and_maps_onto_run_options():
+    for prop, options in F.PROPERTIES.items():
+        assert sum(o.text for o in options) == 1 and options[0].text, prop
+        assert len({o.value for o in options}) == len(options), prop
+        for o in options:
+            assert o.rationale and o.label and o.prop == prop
+            h = F.BASELINE.with_(**{prop: o.value})
+            assert h.name == ("text" if o.text else f"{prop}={o.label}")
+            for base in ("two-link", "three-link"):
+                opts = h.run_options(base)
+                get_model(h.model_name(base)).params(opts["params"])      # valid parameter names
+                assert opts["event_mode"] in get_model(base).module.EVENT_MODES
+    assert F.BASELINE.name == "text" and F.BASELINE.rationale == "the text-faithful models"
+    with pytest.raises(InputError):
+        F.BASELINE.with_(step_ms=0.3)
+    with pytest.raises(InputError):
+        F.BASELINE.with_(h=0.1)
+
+
+def test_baseline_hypothesis_is_the_default_run():
+    rows = [r for r in load_rows("7.1")][:4] + load_rows("6.1")[:3]
+    got = F.evaluate(F.BASELINE, rows)
+    for r, g in zip(rows, got):
+        ref = run_batch(r.model, [r.x_mm], [r.y_mm], [r.T2], None if r.t_f is None else [r.t_f])
+        assert g["time_ms"] == ref.time_ms[0] and g["xtravel_mm"] == ref.xtravel_mm[0]
+
+
+def test_hip_equals_body_for_the_two_link_model():
+    rows = load_rows("6.1")[:5]
+    a = F.evaluate(F.BASELINE, rows)
+    b = F.evaluate(F.BASELINE.with_(point="hip"), rows)
+    for x, y in zip(a, b):
+        assert x["xtravel_mm"] == pytest.approx(y["xtravel_mm"], abs=1e-9)
+        assert x["ytravel_mm"] == pytest.approx(y["ytravel_mm"], abs=1e-9)
+
+
+def test_best_hypothesis_reproduces_table_7_1_times():
+    s = F.score(BEST)
+    t71 = s["tables"]["7.1"]
+    assert t71["time_ms"]["matches"] == 30 and t71["time_ms"]["n"] == 30
+    assert t71["xtravel_mm"]["median_rel_pct"] < 0.5
+    assert s["tables"]["6.1"]["time_ms"]["worst_abs"] <= 0.2 + 1e-9
+    text = F.score(F.BASELINE)
+    assert text["tables"]["7.1"]["time_ms"]["matches"] == 0 and s["matches"] > text["matches"]
+
+
+# -- ranking -----------------------------------------------------------------------------
+def test_grid_respects_the_budget():
+    hyps, k = F.grid(1)
+    assert [h.name for h in hyps] == ["text"] and k == 0
+    hyps, k = F.grid(20)
+    assert k == 1 and all(len(h.changed) <= 1 for h in hyps)
+    assert len(hyps) == 1 + sum(len(F.PROPERTIES[p]) - 1 for p in F.GRID_PROPERTIES)
+    full, k = F.grid(10 ** 6)
+    assert k == -1 and len(full) == int(np.prod([len(F.PROPERTIES[p]) for p in F.GRID_PROPERTIES]))
+    with pytest.raises(InputError):
+        F.grid(0)
+
+
+def test_ranking_is_deterministic_and_sorted():
+    a = F.search(20)["ranked"]
+    b = F.search(20)["ranked"]
+    assert [s["name"] for s in a] == [s["name"] for s in b]
+    assert [s["matches"] for s in a] == sorted((s["matches"] for s in a), reverse=True)
+    assert a[0]["name"] == "stop=grid_after"
+
+
+# -- predictions ---------------------------------------------------------------------------
+def test_predictions_cover_every_row_of_the_tables():
+    preds = F.predictions(F.BASELINE.with_(stop="grid_after"))
+    keys = {"table", "set", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm"}
+    for p in preds:
+        assert keys <= set(p)
+    for table in F.PREDICTED_TABLES:
+        rows = load_rows(table)
+        mine = [p for p in preds if p["table"] == table]
+        assert [(p["set"], p["T2"], p["t_f"]) for p in mine] == [(r.set, r.T2, r.t_f) for r in rows]
+    withheld = [p for p in preds if p["withheld"]]
+    assert {p["table"] for p in withheld} == {"7.2", "7.3"}
+    assert len(withheld) == sum(r.withheld for r in load_rows())
+    assert all(isinstance(p[c], float) for p in withheld for c in F.COLUMNS)
+
+
+# -- the default model stays the default -----------------------------------------------------
+def test_forensics_does_not_change_the_default_models():
+    before = {n: (get_model(n).module.STOPS.copy(), get_model(n).module.DEFAULT_PARAMS.copy())
+              for n in ("two-link", "three-link", "three-link-printed")}
+    F.score(BEST)
+    F.evaluate(BEST.with_(record_ms=None, point="hip", g_cm_s2=980.0, step_ms=0.5), load_rows("7.3"))
+    for n, (stops, params) in before.items():
+        assert np.array_equal(get_model(n).module.STOPS, stops)
+        assert np.array_equal(get_model(n).module.DEFAULT_PARAMS, params)
+    child = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(_DEFAULT_CASES)],
+                           capture_output=True, text=True, check=True)
+    fresh = json.loads(child.stdout)
+    for (model, x, y, T2, tf), ref in zip(_DEFAULT_CASES, fresh):
+        r = run_batch(model, [x], [y], [T2], None if tf is None else [tf])
+        assert [float(r.time_ms[0]).hex(), float(r.xtravel_mm[0]).hex(), float(r.ytravel_mm[0]).hex()] == ref
+
+
+# -- command line ---------------------------------------------------------------------------
+def test_cli_writes_deterministic_report(tmp_path, capsys):
+    outs = []
+    for name in ("a", "b"):
+        assert F.main(["--out", str(tmp_path / name), "--budget", "20"]) == 0
+        outs.append({f: (tmp_path / name / f).read_bytes() for f in ("forensics.md", "forensics.json")})
+    assert outs[0] == outs[1]
+    data = json.loads(outs[0]["forensics.json"])
+    assert data["searched"] == len(F.grid(20)[0])
+    assert {p["table"] for p in data["predictions"]} == set(F.PREDICTED_TABLES)
+    md = outs[0]["forensics.md"].decode()
+    assert "## Ranking (top 10)" in md and "## Identification" in md and "withheld" in md
+
+
+@pytest.mark.parametrize("argv", [["--budget", "0"], ["--budget", "-3"]])
+def test_cli_bad_budget_is_one_line_exit_2(argv, tmp_path, capsys):
+    from beetleleg_gen.cli import run_cli
+
+    assert run_cli("beetleleg_gen.forensics", F.main, argv + ["--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "budget" in err
+
+
+def test_cli_unparsable_and_bad_out(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        F.main(["--budget", "lots"])
+    assert exc.value.code == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    from beetleleg_gen.cli import run_cli
+
+    assert run_cli("beetleleg_gen.forensics", F.main, ["--out", str(blocker), "--budget", "1"]) == 2
