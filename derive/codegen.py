@@ -67,6 +67,9 @@ class CodegenConfig:
         ``inline='always'`` on the scalar cores (right-hand side, RK4 step,
         constraints): numba inlines them into the run loop itself instead of
         leaving it to LLVM.
+    batch_lanes : int
+        Batch kernels deal cases round-robin to this many lanes before prange
+        splits the lanes among threads (load balance; results do not depend on it).
     """
 
     cache: bool = True
@@ -74,6 +77,7 @@ class CodegenConfig:
     event_xtol_s: float = 1e-14
     event_maxiter: int = 200
     inline_cores: bool = True
+    batch_lanes: int = 64
 
 
 @dataclass

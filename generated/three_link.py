@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 2357cff93ff391a07394f9e97804ff283acc87fa698ca565010c0dbf004f4726 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 695bc88d614e70d3efdd24eea32f2cfa52f918b6581818c3bc187ac02f2d2071 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '2357cff93ff391a07394f9e97804ff283acc87fa698ca565010c0dbf004f4726'
+INPUTS_SHA256 = '695bc88d614e70d3efdd24eea32f2cfa52f918b6581818c3bc187ac02f2d2071'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -967,10 +967,16 @@ def run_batch_free(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
     the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
     OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
     buffers, so the results equal run_free's bit for bit whatever the thread count.
+    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
+    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    different threads.
     """
-    for i in prange(y0s.shape[0]):
-        traj = np.empty((0, 10))
-        run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    traj = np.empty((0, 10))
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
 
 
 
@@ -1227,10 +1233,14 @@ def tune_free(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_e
     increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
     TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
     is computed on its own, so the results do not depend on the thread count.
+    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
     """
-    for i in prange(y0s.shape[0]):
-        tune_one_free(
-            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            tune_one_free(
+                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
 
 
 @njit(parallel=True, cache=True, fastmath=False)
@@ -1242,10 +1252,16 @@ def run_batch_locked(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
     the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
     OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
     buffers, so the results equal run_locked's bit for bit whatever the thread count.
+    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
+    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    different threads.
     """
-    for i in prange(y0s.shape[0]):
-        traj = np.empty((0, 10))
-        run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    traj = np.empty((0, 10))
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
 
 
 
@@ -1502,7 +1518,11 @@ def tune_locked(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y
     increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
     TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
     is computed on its own, so the results do not depend on the thread count.
+    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
     """
-    for i in prange(y0s.shape[0]):
-        tune_one_locked(
-            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            tune_one_locked(
+                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 90e5fb9ba5416f8dc3c2e26d56358744e9883a5f020d44720d31337172356ac9 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 6ac37333e09963f21ccb7123f81924142466fb84f5b6f5820520a57c3fc12c6a (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '90e5fb9ba5416f8dc3c2e26d56358744e9883a5f020d44720d31337172356ac9'
+INPUTS_SHA256 = '6ac37333e09963f21ccb7123f81924142466fb84f5b6f5820520a57c3fc12c6a'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -968,10 +968,16 @@ def run_batch_free(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
     the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
     OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
     buffers, so the results equal run_free's bit for bit whatever the thread count.
+    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
+    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    different threads.
     """
-    for i in prange(y0s.shape[0]):
-        traj = np.empty((0, 10))
-        run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    traj = np.empty((0, 10))
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
 
 
 
@@ -1228,10 +1234,14 @@ def tune_free(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_e
     increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
     TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
     is computed on its own, so the results do not depend on the thread count.
+    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
     """
-    for i in prange(y0s.shape[0]):
-        tune_one_free(
-            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            tune_one_free(
+                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
 
 
 @njit(parallel=True, cache=True, fastmath=False)
@@ -1243,10 +1253,16 @@ def run_batch_locked(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
     the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
     OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
     buffers, so the results equal run_locked's bit for bit whatever the thread count.
+    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
+    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    different threads.
     """
-    for i in prange(y0s.shape[0]):
-        traj = np.empty((0, 10))
-        run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    traj = np.empty((0, 10))
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
 
 
 
@@ -1503,7 +1519,11 @@ def tune_locked(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y
     increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
     TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
     is computed on its own, so the results do not depend on the thread count.
+    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
     """
-    for i in prange(y0s.shape[0]):
-        tune_one_locked(
-            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            tune_one_locked(
+                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 8a72b53a25b992bc65662cf9dc8bab6b3036a615b95c6777f61db09b58486e22 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 bc6b13735f1c75411dadcdd000070c1856ca2371ca70aef6e61eb86d127337f6 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '8a72b53a25b992bc65662cf9dc8bab6b3036a615b95c6777f61db09b58486e22'
+INPUTS_SHA256 = 'bc6b13735f1c75411dadcdd000070c1856ca2371ca70aef6e61eb86d127337f6'
 
 N_JOINTS = 2
 N_STATE = 4
@@ -536,10 +536,16 @@ def run_batch_free(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
     the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
     OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
     buffers, so the results equal run_free's bit for bit whatever the thread count.
+    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
+    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    different threads.
     """
-    for i in prange(y0s.shape[0]):
-        traj = np.empty((0, 8))
-        run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    traj = np.empty((0, 8))
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
 
 
 
@@ -796,7 +802,11 @@ def tune_free(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_e
     increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
     TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
     is computed on its own, so the results do not depend on the thread count.
+    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
     """
-    for i in prange(y0s.shape[0]):
-        tune_one_free(
-            y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+    n = y0s.shape[0]
+    lanes = min(n, 64)
+    for lane in prange(lanes):
+        for i in range(lane, n, lanes):
+            tune_one_free(
+                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
