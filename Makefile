@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test,derive,report]'
+	$(PY) -m beetleleg_gen.warm
 	@touch $(STAMP)
 
 test: $(STAMP)
@@ -22,6 +23,7 @@ test: $(STAMP)
 
 derive: $(STAMP)
 	$(PY) -m derive
+	$(PY) -m beetleleg_gen.warm
 
 derive-check: $(STAMP)
 	$(PY) -m derive --check

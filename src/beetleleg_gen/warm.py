@@ -1,0 +1,57 @@
+"""``python -m beetleleg_gen.warm``: fill numba's on-disk cache for every generated kernel.
+
+The generated kernels are ``@njit(cache=True)``: the first process that calls
+one compiles it (several seconds for a run kernel, whose right-hand side is
+inlined into the step loop) and later processes load it from the cache in
+well under a second. ``make`` runs this once after installing, so a user's
+first run -- and CI's first test -- does not pay the compile. Prints the time
+each model took.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from beetleleg_gen.cli import ArgumentParser, run_cli
+
+__all__ = ["warm", "main"]
+
+
+def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
+    """Compile (or load) the single-run, batch and tuning kernels of ``models``.
+
+    Returns
+    -------
+    dict
+        Seconds per model.
+    """
+    from beetleleg_gen.kernels import get_model, model_names
+    from beetleleg_gen.simulate import simulate
+    from beetleleg_gen.sweep import warm_up
+
+    models = models or model_names(include_variants=True)
+    took = {}
+    for name in models:
+        t0 = time.perf_counter()
+        m = get_model(name)
+        simulate(name, 6.0, 8.0, 1400.0, trajectory=True)
+        if m.friction_joint >= 0:
+            simulate(name, 6.0, 8.0, 0.0, frictionless=True)
+        warm_up([name])
+        m.kernel("energy")(m.initial_state(6.0, 8.0), m.params())
+        took[name] = time.perf_counter() - t0
+        if verbose:
+            print(f"warm: {name} kernels ready in {took[name]:.1f} s", flush=True)
+    return took
+
+
+def main(argv=None) -> int:
+    ap = ArgumentParser(prog="python -m beetleleg_gen.warm", description=__doc__.splitlines()[0])
+    ap.parse_args(argv)
+    warm()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli("python -m beetleleg_gen.warm", main))
