@@ -681,6 +681,18 @@ class _Auditor:
                 return
         # (2) OCR state
         note = item.note or ""
+        if item.ocr in ("damaged", "ambiguous") and item.alternatives:
+            for k, alt in enumerate(item.alternatives):
+                printed, derived, subs_real, _ = self.counterpart(dataclasses.replace(item, expr=alt))
+                if printed is not None and compare(printed, derived, subs_real)["match"]:
+                    r["verdict"] = "undecidable"
+                    r["reason"] = (f"the alternative reading {k + 1} of the damaged text matches the derivation: "
+                                   "OCR damage and an author error cannot be told apart")
+                    return
+            r["verdict"] = "slip"
+            r["reason"] = (f"author error: neither the printed reading nor any of the {len(item.alternatives)} "
+                           "alternative readings of the damaged text matches the derivation")
+            return
         if item.ocr in ("damaged", "ambiguous"):
             if ("lternative" in note and "dots" in note and item.kind in _DIRECT_KINDS
                     and not self._dots_explain(item)):

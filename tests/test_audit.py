@@ -14,12 +14,10 @@ ERRORS = {"slip", "propagates"}
 
 #: where the engine and the independent auditor differ, and why (see the report)
 KNOWN_DISAGREEMENTS = {
-    # G1 for G2: the note offers "an OCR misreading of G_2" as an alternative.
+    # G1 for G2: the note offers "an OCR misreading of G_2" as an alternative,
+    # so the engine will not call it the author's; the auditor does (the OCR is
+    # clean elsewhere on the line). The conservative verdict is kept on purpose.
     "A.4:ddth2": ("undecidable", "slip"),
-    # the n2 component's continuation is displaced in the OCR and its sign
-    # lost; the note lists alternative readings, which the engine does not
-    # evaluate; the auditor shows every reading is wrong (the S3 term's sign).
-    "A.5:c2": ("undecidable", "slip"),
 }
 
 
@@ -150,3 +148,16 @@ def test_dots_only_defect_stays_undecidable(items):
     bad = dataclasses.replace(it, expr=dotless, ocr="ambiguous",
                               note="Alternative reading: the OCR dropped the dots.")
     assert audit_items([bad])[it.id]["verdict"] == "undecidable"
+
+
+def test_alternative_readings_decide_between_ocr_and_author(items):
+    """A.5:c2: the OCR lost a sign; no reading of it matches, so the error is the author's."""
+    c2 = next(i for i in items if i.id == "A.5:c2")
+    assert len(c2.alternatives) == 2
+    assert audit_items([c2])["A.5:c2"]["verdict"] == "slip"
+    # give it the correct n2 component as an alternative reading: now OCR damage cannot be ruled out
+    right = c2.alternatives[0].replace("-(S3*(S1*C2 + C1*S2) - C3*(S1*S2 - C1*C2))",
+                                       "S3*(S1*C2 + C1*S2) + C3*(S1*S2 - C1*C2)")
+    assert right != c2.alternatives[0]
+    fixed = dataclasses.replace(c2, alternatives=(right,))
+    assert audit_items([fixed])["A.5:c2"]["verdict"] == "undecidable"

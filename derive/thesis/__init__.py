@@ -66,7 +66,7 @@ VERDICTS = frozenset({
 })
 
 _REQUIRED = ("id", "label", "name", "model", "line", "kind", "expr")
-_OPTIONAL = ("where", "depends", "ocr", "note", "lhs", "rhs",
+_OPTIONAL = ("where", "depends", "ocr", "note", "lhs", "rhs", "alternatives",
              "expected_verdict", "expected_note")
 
 
@@ -195,6 +195,10 @@ class PrintedItem:
         What is damaged or ambiguous in the OCR text, and other readings.
     lhs, rhs : str or None
         Both sides of a rearranged equation.
+    alternatives : tuple of str
+        Other readings of damaged or ambiguous OCR text, as expressions like
+        `expr`: the audit tries each (none matching the derivation makes the
+        mismatch the author's; one matching leaves it undecidable).
     expected_verdict : str or None
         The independent audit's verdict, one of `VERDICTS`.
     expected_note : str
@@ -214,6 +218,7 @@ class PrintedItem:
     note: str = ""
     lhs: str | None = None
     rhs: str | None = None
+    alternatives: tuple[str, ...] = ()
     expected_verdict: str | None = None
     expected_note: str = ""
 
@@ -281,6 +286,11 @@ def _build(raw: Any, index: int) -> PrintedItem:
     depends = raw.get("depends", [])
     if not isinstance(depends, list) or not all(isinstance(d, str) for d in depends):
         raise ValueError(f"item {item_id!r}: 'depends' must be a list of ids")
+    alternatives = raw.get("alternatives", [])
+    if not isinstance(alternatives, list) or not all(isinstance(a, str) for a in alternatives):
+        raise ValueError(f"item {item_id!r}: 'alternatives' must be a list of expression strings")
+    if alternatives and ocr == "clean":
+        raise ValueError(f"item {item_id!r}: 'alternatives' need ocr = 'damaged' or 'ambiguous'")
     if ("lhs" in raw) != ("rhs" in raw):
         raise ValueError(f"item {item_id!r}: 'lhs' and 'rhs' must be given together")
     item = PrintedItem(
@@ -290,9 +300,9 @@ def _build(raw: Any, index: int) -> PrintedItem:
         note=raw.get("note", ""),
         lhs=_check_str(item_id, "lhs", raw["lhs"]) if "lhs" in raw else None,
         rhs=_check_str(item_id, "rhs", raw["rhs"]) if "rhs" in raw else None,
-        expected_verdict=verdict, expected_note=raw.get("expected_note", ""))
-    for key in ("expr", "lhs", "rhs"):
-        text = getattr(item, key)
+        alternatives=tuple(alternatives), expected_verdict=verdict, expected_note=raw.get("expected_note", ""))
+    for key, text in [("expr", item.expr), ("lhs", item.lhs), ("rhs", item.rhs)] + [
+            (f"alternatives[{k}]", a) for k, a in enumerate(item.alternatives)]:
         if text is None:
             continue
         try:
