@@ -16,7 +16,8 @@ from beetleleg_gen.kernels import get_model
 from beetleleg_gen.thesis_data import load_rows
 
 #: the best-ranked hypothesis of the full search (python -m beetleleg_gen.forensics)
-BEST = F.BASELINE.with_(three_link_model="three-link-printed", femur_g=0.02, stop="grid_after", record_ms=1.0)
+BEST = F.BASELINE.with_(three_link_model="three-link-printed", femur_g=0.02, stop="grid_after", record_ms=1.0,
+                        two_link_output="vsum_y_l1")
 
 _DEFAULT_CASES = [("two-link", 6.0, 8.0, 1450.0, None), ("three-link", 6.0, 8.0, 1400.0, 10.0)]
 _CHILD = """
@@ -189,3 +190,56 @@ def test_cli_unparsable_and_bad_out(tmp_path, capsys):
     from beetleleg_gen.cli import run_cli
 
     assert run_cli("beetleleg_gen.forensics", F.main, ["--out", str(blocker), "--budget", "1"]) == 2
+
+
+# -- the two-link output options (Table 6.1) ---------------------------------------------------
+def test_two_link_output_changes_only_two_link_rows():
+    rows = load_rows("6.1")[:3] + [r for r in load_rows("7.1") if not r.withheld][:3]
+    base = F.evaluate(BEST.with_(two_link_output="state"), rows)
+    for o in F.PROPERTIES["two_link_output"]:
+        got = F.evaluate(BEST.with_(two_link_output=o.value), rows)
+        for r, g, b in zip(rows, got, base):
+            assert g["time_ms"] == b["time_ms"]
+            if r.model != "two-link" or o.text:
+                assert g == b
+
+
+def test_y_l1_uses_l1_for_both_links_in_y_only():
+    from beetleleg_gen.batch import initial_states
+
+    r = load_rows("6.1")[0]
+    h = F.BASELINE.with_(stop="grid_after", two_link_output="y_l1")
+    got = F.evaluate(h, [r])[0]
+    ref = F.evaluate(h.with_(two_link_output="state"), [r])[0]
+    assert got["xtravel_mm"] == pytest.approx(ref["xtravel_mm"], abs=1e-9)
+    m = get_model("two-link")
+    res = run_batch(m, [r.x_mm], [r.y_mm], [r.T2], event_mode="grid_after")
+    (a0, b0), (a1, b1) = initial_states(m, [r.x_mm], [r.y_mm])[0][0, :2], res.y_end[0, :2]
+    l1 = m.params()[0]
+    y = lambda a, b: l1 * (np.sin(a) - np.sin(a + b)) * 10.0
+    assert got["ytravel_mm"] == pytest.approx(y(a1, b1) - y(a0, b0), abs=1e-9)
+    assert abs(got["ytravel_mm"] - ref["ytravel_mm"]) > 0.05
+
+
+def test_velocity_sum_approaches_the_state_travel_on_every_step():
+    # summed every step (no record_ms) the Euler sum of the A.5 velocity is the travel to O(h)
+    rows = load_rows("6.1")[:4]
+    h = F.BASELINE.with_(stop="grid_after")
+    got = F.evaluate(h.with_(two_link_output="vsum"), rows)
+    ref = F.evaluate(h, rows)
+    for g, b in zip(got, ref):
+        assert g["xtravel_mm"] == pytest.approx(b["xtravel_mm"], abs=0.05)
+        assert g["ytravel_mm"] == pytest.approx(b["ytravel_mm"], abs=0.05)
+
+
+def test_best_two_link_output_beats_the_state_on_table_6_1():
+    best = F.score(BEST)["tables"]["6.1"]
+    state = F.score(BEST.with_(two_link_output="state"))["tables"]["6.1"]
+    assert best["time_ms"]["matches"] == state["time_ms"]["matches"] == 22
+    assert best["xtravel_mm"]["matches"] >= 12 and state["xtravel_mm"]["matches"] <= 1
+    assert best["ytravel_mm"]["matches"] >= 18 and state["ytravel_mm"]["matches"] <= 2
+    assert best["xtravel_mm"]["median_rel_pct"] < 1.5 < state["xtravel_mm"]["median_rel_pct"]
+    # set 7's printed xtravel falls, rises at T2 = 1800, then falls again: reproduced
+    rows = [r for r in load_rows("6.1") if r.set == 7]
+    xs = [g["xtravel_mm"] for g in F.evaluate(BEST, rows)]
+    assert list(np.sign(np.diff(xs))) == list(np.sign(np.diff([r.xtravel_mm for r in rows])))

@@ -16,11 +16,13 @@ each with a one-line rationale a reader can check against the thesis.
 Each property is one :class:`Option` list in :data:`PROPERTIES`; a
 :class:`Hypothesis` picks one option per property and maps onto the run
 options of :func:`beetleleg_gen.batch.run_batch` (model name, ``params``
-overrides, ``step_ms``, ``event_mode``) plus two measurement choices applied
+overrides, ``step_ms``, ``event_mode``) plus measurement choices applied
 to the results (``point``: body or hip; ``record_ms``: outputs recorded only
 every k ms, and ``time_from``: time of travel from the step count or from the
-last record, both evaluated from :func:`beetleleg_gen.simulate.simulate`
-trajectory rows). Nothing here changes a module's state: parameters go through
+last record; ``two_link_output``: how the two-link rows' travel was written --
+from the state, with l1 for both links in y, or as a sum of the A.5 body
+velocity over the records -- all but ``point`` evaluated from
+:func:`beetleleg_gen.simulate.simulate` trajectory rows). Nothing here changes a module's state: parameters go through
 ``Model.params(overrides)`` (a copy) and stops through
 ``Model.stop_settings`` (a copy); the text-faithful model stays the default
 everywhere else.
@@ -140,7 +142,22 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
         ("steps", "steps", "time of travel = steps x h of the run (the stop rule decides the last step)", True),
         ("record", "record", "time of travel = time of the last recorded output (with record_ms; else as steps)",
          False)),
+    "two_link_output": _opts(
+        "two_link_output",
+        ("state", "state", "ch. 2.3, 4.2: xtravel/ytravel of the body from the integrated angles (two-link rows)", True),
+        ("y_l1", "y_l1", "two-link rows: the body's y written with l1 for both links, y = l1 sin th1 - l1 "
+         "sin(th1 + th2); ch. 4.2 (thesis line 208) prints x_2 = 'l.cos th1 - l.cos(th1 + th2)' with one length "
+         "symbol for both links", False),
+        ("vsum", "vsum", "two-link rows: travel = sum of the body's linear velocity (A.5; ch. 6: 'the "
+         "program calculates the linear velocity of the center of mass') at each recorded output times the "
+         "record interval (Euler, left rule, up to the last record); the three-link rows of Table 7.1 are matched by "
+         "recorded positions instead (record_ms), so this reads the two-link run's output differently", False),
+        ("vsum_y_l1", "vsum_y_l1", "two-link rows: the velocity sum, with l1 for both links in the "
+         "y velocity (the single-length slip of ch. 4.2's printed x_2, thesis line 208)", False)),
 }
+
+#: properties evaluated per row from trajectories (not in the grid)
+TRAJECTORY_PROPERTIES = ("record_ms", "time_from", "two_link_output")
 
 #: properties searched exhaustively (``record_ms`` and ``time_from`` need one trajectory per run: they are
 #: tried around the grid's best and on its top 10 only)
@@ -293,6 +310,53 @@ def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: s
     return t, x[last] - x[0], y[last] - y[0]
 
 
+@functools.lru_cache(maxsize=8192)
+def _two_link_output(model: str, row: ThesisRow, params: tuple, step_ms: float, event_mode: str,
+                     record_ms, time_from: str, output: str) -> tuple[float, float, float]:
+    """(time, xtravel, ytravel) of a two-link row under ``two_link_output`` (see :data:`PROPERTIES`).
+
+    The trajectory has one row per step (row 0: the start; last row: the stop). Records are every
+    ``record_ms / step_ms`` steps from the start (every step without ``record_ms``). ``y_l1`` takes the
+    positions at the last record strictly before the stop row (the final state without ``record_ms``);
+    ``vsum*`` sums the body velocity at every record but the last times the record interval.
+    """
+    from beetleleg_gen.simulate import simulate
+
+    m = get_model(model)
+    pd = dict(params)
+    r = simulate(m, row.x_mm, row.y_mm, row.T2, None, trajectory=True, step_ms=step_ms, params=pd,
+                 event_mode=event_mode)
+    traj = r.trajectory
+    cols = m.module.TRAJ_COLUMNS
+    p = m.params(pd)
+    l1, l2 = p[0], p[1]
+    th1, th2 = traj[:, cols.index("theta1")], traj[:, cols.index("theta2")]
+    ly = l1 if output in ("y_l1", "vsum_y_l1") else l2
+    n = 1 if record_ms is None else max(1, int(round(record_ms / step_ms)))
+    if output == "y_l1":
+        last = len(traj) - 1 if record_ms is None else (((len(traj) - 2) // n) * n if len(traj) > 1 else 0)
+        x = (l1 * np.cos(th1) - l2 * np.cos(th1 + th2)) * 10.0
+        y = (l1 * np.sin(th1) - ly * np.sin(th1 + th2)) * 10.0
+        xt, yt = x[last] - x[0], y[last] - y[0]
+    else:
+        w1, w2 = traj[:, cols.index("dtheta1")], traj[:, cols.index("dtheta2")]
+        idx = np.arange(0, len(traj), n)
+        last = int(idx[-1])
+        a, b, u1, u12 = th1[idx], th1[idx] + th2[idx], w1[idx], w1[idx] + w2[idx]
+        vx = -u1 * l1 * np.sin(a) + l2 * u12 * np.sin(b)          # A.5 v1 (l3 = 0), cm/s
+        vy = u1 * l1 * np.cos(a) - ly * u12 * np.cos(b)
+        dt = n * step_ms * 1e-3
+        xt, yt = float(np.sum(vx[:-1]) * dt * 10.0), float(np.sum(vy[:-1]) * dt * 10.0)
+    t = traj[last, cols.index("t_s")] * 1e3 if (time_from == "record" and record_ms is not None) else r.time_ms
+    return float(t), float(xt), float(yt)
+
+
+@functools.lru_cache(maxsize=8192)
+def _recorded_cached(model, row, params, step_ms, event_mode, record_ms, point, time_from):
+    return _recorded(model, row, {"params": dict(params), "step_ms": step_ms, "event_mode": event_mode}, record_ms,
+                     point, time_from)
+
+
 def evaluate(hyp: Hypothesis, rows) -> list[dict]:
     """Results of ``hyp`` for ``rows`` (ThesisRow): one dict per row with ``time_ms, xtravel_mm, ytravel_mm``."""
     rows = list(rows)
@@ -304,7 +368,13 @@ def evaluate(hyp: Hypothesis, rows) -> list[dict]:
     for base, idx in groups.items():
         opts = hyp.run_options(base)
         model = hyp.model_name(base)
-        if v["record_ms"] is None:
+        if base == "two-link" and v["two_link_output"] != "state":
+            key = tuple(sorted(opts["params"].items()))
+            for i in idx:
+                t, x, y = _two_link_output(model, rows[i], key, float(opts["step_ms"]), opts["event_mode"],
+                                           v["record_ms"], v["time_from"], v["two_link_output"])
+                out[i] = {"time_ms": t, "xtravel_mm": x, "ytravel_mm": y}
+        elif v["record_ms"] is None:
             b = _batch(model, tuple(rows[i] for i in idx), tuple(sorted(opts["params"].items())),
                        float(opts["step_ms"]), opts["event_mode"])
             xs, ys = b[v["point"]]
@@ -312,7 +382,9 @@ def evaluate(hyp: Hypothesis, rows) -> list[dict]:
                 out[i] = {"time_ms": float(b["time_ms"][k]), "xtravel_mm": float(xs[k]), "ytravel_mm": float(ys[k])}
         else:
             for i in idx:
-                t, x, y = _recorded(model, rows[i], opts, v["record_ms"], v["point"], v["time_from"])
+                t, x, y = _recorded_cached(model, rows[i], tuple(sorted(opts["params"].items())),
+                                           float(opts["step_ms"]), opts["event_mode"], v["record_ms"], v["point"],
+                                           v["time_from"])
                 out[i] = {"time_ms": float(t), "xtravel_mm": float(x), "ytravel_mm": float(y)}
     return out
 
@@ -459,14 +531,17 @@ def render_markdown(result: dict) -> str:
          "every k ms) and `time_from` need one trajectory per run: they are evaluated from "
          "`simulate(..., trajectory=True)` rows (the last row whose step index is a multiple of k/h, strictly "
          "before the stop row; time of travel from the step count unless `time_from=record`), around the "
-         "grid's best hypothesis and on its top 10. The runs of the grid use the batch kernel; hip travel is "
-         "computed from the start and end angles.", "",
+         "grid's best hypothesis and on its top 10. `two_link_output` (how the two-link rows' travel was "
+         "written: from the state, with l1 for both links in y, or as a sum of the A.5 body velocity over "
+         "the records) is evaluated the same way, for the rows of Table 6.1 only. The runs of the grid use "
+         "the batch kernel; hip travel is computed from the start and end angles.", "",
          "## Ranking (top 10)", "",
          "Counts are matched cells / published cells; x columns: median relative error and worst absolute "
          "error of xtravel.", ""]
     L += _ranking_table(ranked, 10)
     L += ["", f"Ranked: the {result['searched']} grid hypotheses plus the top 10 of them with each `record_ms` "
-          f"option ({result['searched_extra']} more). "
+          f"option and with each `two_link_output` option under each `record_ms` option "
+          f"({result['searched_extra']} more). "
           f"The text-faithful models (`text`) rank {result['text_rank']} of {len(ranked)} "
           f"({result['text_score']['matches']}/{result['text_score']['cells']} cells).", "",
           "### Best per table", "", "Each table on its own (ties broken as in the overall ranking; for Table 6.1 only the properties a "
@@ -572,6 +647,12 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
     extra = [score(h) | {"hypothesis": h} for s in found["ranked"][:10]
              for o in PROPERTIES["record_ms"] if o.value is not None
              for h in [s["hypothesis"].with_(record_ms=o.value)]]
+    # the two-link output options (Table 6.1), on the same top 10 with every record_ms option
+    extra += [score(h) | {"hypothesis": h} for s in found["ranked"][:10]
+              for r in PROPERTIES["record_ms"] for o in PROPERTIES["two_link_output"] if not o.text
+              for h in [s["hypothesis"].with_(record_ms=r.value, two_link_output=o.value)]]
+    seen_names = {s["name"] for s in ranked}
+    extra = [e for e in extra if e["name"] not in seen_names and not seen_names.add(e["name"])]
     ranked = sorted(ranked + extra, key=_rank_key)
     per_table = {}
     for t in SCORED_TABLES:
