@@ -49,7 +49,6 @@ import functools
 import itertools
 import math
 import random
-from typing import Any
 
 import sympy as sp
 

@@ -251,7 +251,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
     outs = [("d", pose.d)] + [(f"a{i}", a) for i, a in enumerate(pose.angles)]
     lines, ops = em.block(outs, state="q", trig=False, extra_inputs=xin)
     body = [f"q = np.full({n}, np.nan)"] + lines + [
-        f"if not (d > 0.0 and d <= l1 + l2 and d >= abs(l1 - l2)):",
+        "if not (d > 0.0 and d <= l1 + l2 and d >= abs(l1 - l2)):",
         "    return q",
     ] + [f"q[{i}] = {_angle_wrap(f'a{i}')}" for i in range(n)]
     kernels.append(Kernel(

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 695bc88d614e70d3efdd24eea32f2cfa52f918b6581818c3bc187ac02f2d2071 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 827ace08f596e4f4f07bc14396cf5f26a7dedddde31de86cca68a48c7aa68635 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '695bc88d614e70d3efdd24eea32f2cfa52f918b6581818c3bc187ac02f2d2071'
+INPUTS_SHA256 = '827ace08f596e4f4f07bc14396cf5f26a7dedddde31de86cca68a48c7aa68635'
 
 N_JOINTS = 3
 N_STATE = 6

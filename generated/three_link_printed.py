@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 6ac37333e09963f21ccb7123f81924142466fb84f5b6f5820520a57c3fc12c6a (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 a0dff49be4077c3220c0061f8df6a2a7162ae3c0b6b75478e27dc47c9f2895ec (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '6ac37333e09963f21ccb7123f81924142466fb84f5b6f5820520a57c3fc12c6a'
+INPUTS_SHA256 = 'a0dff49be4077c3220c0061f8df6a2a7162ae3c0b6b75478e27dc47c9f2895ec'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 bc6b13735f1c75411dadcdd000070c1856ca2371ca70aef6e61eb86d127337f6 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 6a0e27da6b7aae639a3e57c6f89988f2a3fff40fe2c4a2ed6dd02fb002e5c4d7 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'bc6b13735f1c75411dadcdd000070c1856ca2371ca70aef6e61eb86d127337f6'
+INPUTS_SHA256 = '6a0e27da6b7aae639a3e57c6f89988f2a3fff40fe2c4a2ed6dd02fb002e5c4d7'
 
 N_JOINTS = 2
 N_STATE = 4

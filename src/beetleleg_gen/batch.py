@@ -132,6 +132,41 @@ def reason_labels(model: Model) -> tuple[str, ...]:
     return tuple(out)
 
 
+def broadcast_cases(model: Model, mode: str, t_f, **named):
+    """Validate per-case inputs and broadcast them (and t_f) against each other.
+
+    Parameters
+    ----------
+    model : Model
+    mode : str
+        The run mode; t_f is per case only for ``locked``.
+    t_f : float, array or None
+        Friction torque (dyne*cm); None for the model's default.
+    **named
+        The other inputs by name (``x_mm=...``), scalars or sequences.
+
+    Returns
+    -------
+    arrays : list of numpy.ndarray
+        The named inputs, in the order given, all of one length.
+    t_fs : numpy.ndarray
+        Friction torque per case (see :func:`friction_values`).
+    """
+    arrays = [as_values(k, v) for k, v in named.items()]
+    per_case_tf = t_f is not None and mode == "locked"
+    if per_case_tf:
+        arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
+    try:
+        arrays = np.broadcast_arrays(*arrays)
+    except ValueError:
+        names = list(named) + ["t_f"]
+        raise InputError(f"{', '.join(names[:-1])} and t_f must have the same length (or be single values), got "
+                         + ", ".join(str(len(a)) for a in arrays)) from None
+    k = len(named)
+    tfs = friction_values(model, mode, arrays[k] if per_case_tf else t_f, len(arrays[0]))
+    return list(arrays[:k]), tfs
+
+
 def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None):
     """Rest states for many body positions, with a status per position instead of errors.
 
@@ -270,17 +305,8 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     mod = m.module
     h, t_max = kernel_scalars(step_ms, t_max_ms)
     mode = m.run_mode(frictionless)
-    arrays = [as_values("x_mm", x_mm), as_values("y_mm", y_mm), as_values("T2", T2)]
-    if t_f is not None and mode == "locked":
-        arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
-    try:
-        arrays = np.broadcast_arrays(*arrays)
-    except ValueError:
-        raise InputError("x_mm, y_mm, T2 and t_f must have the same length (or be single values), got "
-                         + ", ".join(str(len(a)) for a in arrays)) from None
-    xs, ys, T2s = arrays[:3]
+    (xs, ys, T2s), tfs = broadcast_cases(m, mode, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
     n = len(xs)
-    tfs = friction_values(m, mode, arrays[3] if len(arrays) == 4 else t_f, n)
     p = m.params(params)
     stops = m.stop_settings(event_mode)
     y0s, status = initial_states(m, xs, ys, params)

@@ -364,7 +364,7 @@ def trajectory_run(model, x, y, T2, step_ms, t_max_ms, count: Counter):
     jp = m.kernel("joint_positions")
     q0 = np.array([math.radians(a) for a in r.initial_angles_deg])
     q1 = np.array(r.final_state[: m.n])
-    legs = [(f"at 0 ms", jp(q0, p) * 10.0), (f"at {r.time_ms:.1f} ms ({r.stop_reason})", jp(q1, p) * 10.0)]
+    legs = [("at 0 ms", jp(q0, p) * 10.0), (f"at {r.time_ms:.1f} ms ({r.stop_reason})", jp(q1, p) * 10.0)]
     return r, legs
 
 

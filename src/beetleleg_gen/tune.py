@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from beetleleg_gen.batch import (as_values, chunked, friction_values, initial_states, kernel_scalars,
+from beetleleg_gen.batch import (broadcast_cases, chunked, initial_states, kernel_scalars,
                                  reason_labels)
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model
@@ -197,16 +197,7 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     s = settings or TuneSettings()
     h, t_max = kernel_scalars(step_ms, t_max_ms)
     mode = m.run_mode(frictionless)
-    arrays = [as_values("x_mm", x_mm), as_values("y_mm", y_mm)]
-    if t_f is not None and mode == "locked":
-        arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
-    try:
-        arrays = np.broadcast_arrays(*arrays)
-    except ValueError:
-        raise InputError("x_mm, y_mm and t_f must have the same length (or be single values), got "
-                         + ", ".join(str(len(a)) for a in arrays)) from None
-    xs, ys = arrays[:2]
-    tfs = friction_values(m, mode, arrays[2] if len(arrays) == 3 else t_f, len(xs))
+    (xs, ys), tfs = broadcast_cases(m, mode, t_f, x_mm=x_mm, y_mm=y_mm)
     n = len(xs)
     p = m.params(params)
     y0s, start = initial_states(m, xs, ys, params)
