@@ -55,6 +55,31 @@ def test_batch_equals_single_runs_bit_for_bit_with_any_thread_count(model, threa
             assert _bits([res.hold_torque_end[i]]) == _bits([one.hold_torque_end])
 
 
+@pytest.mark.parametrize("event_mode", ["located", "grid_after"])
+def test_joint_limit_overrides_act_alike_in_batch_and_single_runs(event_mode):
+    rows = load_rows("6.1")[:6]
+    lim = {"theta2": (None, 140.375)}
+    res = run_batch("two-link", [r.x_mm for r in rows], [r.y_mm for r in rows], [r.T2 for r in rows],
+                    event_mode=event_mode, limits_deg=lim)
+    ref = run_batch("two-link", [r.x_mm for r in rows], [r.y_mm for r in rows], [r.T2 for r in rows],
+                    event_mode=event_mode)
+    for i, r in enumerate(rows):
+        one = simulate("two-link", r.x_mm, r.y_mm, r.T2, event_mode=event_mode, limits_deg=lim)
+        assert _bits([res.time_ms[i], res.xtravel_mm[i]]) == _bits([one.time_ms, one.xtravel_mm])
+        assert res.time_ms[i] >= ref.time_ms[i]
+    assert get_model("two-link").module.STOPS[3] == pytest.approx(math.radians(140.0))   # the module is untouched
+
+
+@pytest.mark.parametrize("lim, needle", [
+    ({"knee": (40, 150)}, "unknown coordinate 'knee'"), ({"theta2": (150, 40)}, "low limit must be below"),
+    ({"theta2": 150}, "must be a pair"), ({"theta2": (None, math.nan)}, "NaN is not allowed"),
+])
+def test_bad_joint_limits_are_one_line_errors(lim, needle):
+    with pytest.raises(InputError, match=needle) as exc:
+        run_batch("two-link", [6.0], [8.0], [1400.0], limits_deg=lim)
+    assert "\n" not in str(exc.value)
+
+
 def test_cases_of_mixed_models_run_in_one_call_in_their_order():
     cases = [("three-link", 6, 8, 1400, 40.0), ("two-link", 10, 8, 1650, None), ("three-link", 40, 8, 1400, None),
              ("two-link", 6, 12, 1100, None)]

@@ -16,8 +16,8 @@ from beetleleg_gen.kernels import get_model
 from beetleleg_gen.thesis_data import load_rows
 
 #: the best-ranked hypothesis of the full search (python -m beetleleg_gen.forensics)
-BEST = F.BASELINE.with_(three_link_model="three-link-printed", femur_g=0.02, stop="grid_after", record_ms=1.0,
-                        two_link_output="vsum_y_l1")
+BEST = F.BASELINE.with_(three_link_model="three-link-printed", femur_g=0.02, deg_to_rad=0.0175, stop="grid_after",
+                        record_ms=1.0, record_stop="at", two_link_output="unit")
 
 _DEFAULT_CASES = [("two-link", 6.0, 8.0, 1450.0, None), ("three-link", 6.0, 8.0, 1400.0, 10.0)]
 _CHILD = """
@@ -93,12 +93,12 @@ def test_hip_equals_body_for_the_two_link_model():
         assert x["ytravel_mm"] == pytest.approx(y["ytravel_mm"], abs=1e-9)
 
 
-def test_best_hypothesis_reproduces_table_7_1_times():
+def test_best_hypothesis_meets_the_issue_bar():
     s = F.score(BEST)
-    t71 = s["tables"]["7.1"]
-    assert t71["time_ms"]["matches"] == 30 and t71["time_ms"]["n"] == 30
-    assert t71["xtravel_mm"]["median_rel_pct"] < 0.5
-    assert s["tables"]["6.1"]["time_ms"]["worst_abs"] <= 0.2 + 1e-9
+    t61, t71 = s["tables"]["6.1"], s["tables"]["7.1"]
+    assert t71["time_ms"]["matches"] >= 29 and t71["time_ms"]["n"] == 30
+    assert t61["time_ms"]["worst_abs"] <= 0.2 + 1e-9
+    assert t61["xtravel_mm"]["median_rel_pct"] < 0.5 and t71["xtravel_mm"]["median_rel_pct"] < 0.5
     text = F.score(F.BASELINE)
     assert text["tables"]["7.1"]["time_ms"]["matches"] == 0 and s["matches"] > text["matches"]
 
@@ -232,14 +232,73 @@ def test_velocity_sum_approaches_the_state_travel_on_every_step():
         assert g["ytravel_mm"] == pytest.approx(b["ytravel_mm"], abs=0.05)
 
 
+def test_unit_output_writes_both_links_as_one_centimetre():
+    r = load_rows("6.1")[0]
+    h = F.BASELINE.with_(stop="grid_after", two_link_output="unit")
+    got = F.evaluate(h, [r])[0]
+    m = get_model("two-link")
+    res = run_batch(m, [r.x_mm], [r.y_mm], [r.T2], event_mode="grid_after")
+    from beetleleg_gen.batch import initial_states
+
+    (a0, b0), (a1, b1) = initial_states(m, [r.x_mm], [r.y_mm])[0][0, :2], res.y_end[0, :2]
+    x = lambda a, b: (np.cos(a) - np.cos(a + b)) * 10.0
+    y = lambda a, b: (np.sin(a) - np.sin(a + b)) * 10.0
+    assert got["xtravel_mm"] == pytest.approx(x(a1, b1) - x(a0, b0), abs=1e-9)
+    assert got["ytravel_mm"] == pytest.approx(y(a1, b1) - y(a0, b0), abs=1e-9)
+    assert got["time_ms"] == res.time_ms[0]
+
+
 def test_best_two_link_output_beats_the_state_on_table_6_1():
     best = F.score(BEST)["tables"]["6.1"]
     state = F.score(BEST.with_(two_link_output="state"))["tables"]["6.1"]
-    assert best["time_ms"]["matches"] == state["time_ms"]["matches"] == 22
-    assert best["xtravel_mm"]["matches"] >= 12 and state["xtravel_mm"]["matches"] <= 1
-    assert best["ytravel_mm"]["matches"] >= 18 and state["ytravel_mm"]["matches"] <= 2
-    assert best["xtravel_mm"]["median_rel_pct"] < 1.5 < state["xtravel_mm"]["median_rel_pct"]
+    assert best["time_ms"]["matches"] == state["time_ms"]["matches"]
+    assert best["xtravel_mm"]["matches"] >= 25 and state["xtravel_mm"]["matches"] <= 2
+    assert best["ytravel_mm"]["matches"] >= 22 and state["ytravel_mm"]["matches"] <= 3
     # set 7's printed xtravel falls, rises at T2 = 1800, then falls again: reproduced
     rows = [r for r in load_rows("6.1") if r.set == 7]
     xs = [g["xtravel_mm"] for g in F.evaluate(BEST, rows)]
     assert list(np.sign(np.diff(xs))) == list(np.sign(np.diff([r.xtravel_mm for r in rows])))
+
+
+def test_record_stop_writes_the_stopping_step_only_on_a_record():
+    assert F.record_index(531, 10, "before") == 520 and F.record_index(531, 10, "at") == 530
+    assert F.record_index(535, 10, "before") == F.record_index(535, 10, "at") == 530
+    assert F.record_index(1, 10, "at") == 0 and F.record_index(7, None, "at") == 6
+    with pytest.raises(InputError):
+        F.record_index(100, 10, "after")
+    rows = load_rows("6.1")
+    a = F.evaluate(BEST.with_(record_stop="before"), rows)
+    b = F.evaluate(BEST, rows)
+    assert [g["time_ms"] for g in a] == [g["time_ms"] for g in b]
+    on_record = [abs(g["time_ms"] - round(g["time_ms"])) < 1e-6 for g in b]   # the stop falls on a 1 ms record
+    assert any(on_record)
+    for g1, g2, same in zip(a, b, on_record):
+        assert (g1 == g2) != same
+
+
+def test_deg_to_rad_moves_only_the_limits():
+    lim = F.limits_as_converted(get_model("two-link"), 0.0175)
+    assert lim["theta2"] == pytest.approx((np.degrees(40 * 0.0175), np.degrees(140 * 0.0175)))
+    assert lim["theta1"] == pytest.approx((0.0, np.degrees(180 * 0.0175)))
+    assert F.limits_as_converted(get_model("two-link"), np.pi / 180) is None
+    r = load_rows("6.1")[0]
+    a = F.evaluate(F.BASELINE, [r])[0]                        # stop located inside the step
+    b = F.evaluate(F.BASELINE.with_(deg_to_rad=0.0175), [r])[0]
+    assert 0 < b["time_ms"] - a["time_ms"] < 0.2               # the knee limit acts at 140.37 deg, a little later
+    from beetleleg_gen.simulate import simulate
+
+    ref = simulate("two-link", r.x_mm, r.y_mm, r.T2, limits_deg=lim)
+    assert ref.time_ms == b["time_ms"] and ref.final_angles_deg[1] == pytest.approx(140 * 0.0175 * 180 / np.pi)
+
+
+def test_fitted_evidence_picks_the_discrete_hypotheses():
+    ol = F.output_length_profile(BEST, [9.8, 9.9, 10.0, 10.1, 10.4])
+    by = {e["L_mm"]: e["x_matches"] for e in ol["profile"]}
+    assert by[10.0] == max(by.values()) and by[10.0] >= by[9.9] + 10 and by[10.0] >= by[10.1] + 10
+    fx = ol["fit"]["x"]
+    assert abs(fx["L_mm"] - 10.0) < 3 * fx["se_mm"] < 0.1 and abs(fx["L_mm"] - 10.4) > 10 * fx["se_mm"]
+    tl = F.theta2_limit_profile(BEST, [140.0, 140.2, 140.3, 140.35, 140.4, 140.5])
+    lo, hi = tl["best_interval_deg"]
+    acting = {o["deg_to_rad"]: o for o in tl["options"]}
+    assert lo <= acting["0.0175"]["theta2_max_acting_deg"] <= hi + 0.05
+    assert acting["0.0175"]["time_matches"] == tl["best_matches"] > acting["pi/180"]["time_matches"]

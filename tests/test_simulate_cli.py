@@ -21,6 +21,16 @@ def test_json_output_has_the_table_quantities():
     assert d["stop_reason"] == "theta2_max"
 
 
+def test_limit_moves_the_knee_stop():
+    base = ("--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1450", "--json")
+    a = json.loads(run_cli(*SIM, *base).stdout)
+    r = run_cli(*SIM, *base, "--limit", "theta2=:150")
+    assert r.returncode == 0, r.stderr
+    b = json.loads(r.stdout)
+    assert b["stop_reason"] == "theta2_max" and b["final_angles_deg"][1] == pytest.approx(150.0, abs=1e-9)
+    assert b["time_ms"] > a["time_ms"] and b["xtravel_mm"] > a["xtravel_mm"]
+
+
 def test_trajectory_csv_is_written(tmp_path):
     out = tmp_path / "traj.csv"
     r = run_cli(*SIM, "--model", "three-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400",
@@ -51,6 +61,16 @@ def test_trajectory_csv_is_written(tmp_path):
      "has none"),
     (["--model", "two-link", "--x-mm", "6", "--y-mm", "-8", "--torque", "1400"], "y_mm"),
     (["--model", "two-link", "--x-mm", "6", "--y-mm", "8"], "--torque"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta9=0:90"],
+     "unknown coordinate 'theta9'"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=150:100"],
+     "low limit must be below"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=150"],
+     "NAME=LOW:HIGH"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=:nan"],
+     "NaN is not allowed"),
+    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=:wide"],
+     "'wide' is not a number"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, needle, tmp_path):
     r = run_cli(*SIM, *args, "--trajectory", str(tmp_path / "t.csv"))

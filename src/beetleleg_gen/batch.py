@@ -261,7 +261,8 @@ class BatchResult:
 
 def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
               step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
-              params: dict | None = None, event_mode: str = "located", progress=None) -> BatchResult:
+              params: dict | None = None, event_mode: str = "located", limits_deg: dict | None = None,
+              progress=None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
 
     Parameters
@@ -285,6 +286,8 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     event_mode : str
         Where a run ends (:meth:`~beetleleg_gen.kernels.Model.stop_settings`):
         ``located`` inside the last step (default), ``grid_before``, ``grid_after``.
+    limits_deg : dict, optional
+        Joint limit overrides, degrees: ``{"theta2": (40, 150)}``.
     progress : callable, optional
         Called as ``progress(done, total)`` after each chunk of cases; the work
         is then split into about 50 calls (same results).
@@ -308,7 +311,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     (xs, ys, T2s), tfs = broadcast_cases(m, mode, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
     n = len(xs)
     p = m.params(params)
-    stops = m.stop_settings(event_mode)
+    stops = m.stop_settings(event_mode, limits_deg)
     y0s, status = initial_states(m, xs, ys, params)
     ok = np.array([s == "ok" for s in status], dtype=bool)
     idx = np.flatnonzero(ok)

@@ -4,26 +4,33 @@ The text-faithful models do not reproduce Tables 6.1 and 7.1 of Mallysetty
 (1992) to their printed digits. This module states *discrete, documented*
 alternatives to the text -- of the model (mass values, the printed mass
 placement), of the integration (fixed RK4 step h, stop detected on the step
-grid) and of the measurement (which point's travel, how often outputs were
-recorded) -- runs every combination within a budget against the published
-rows of Tables 6.1, 7.1 and 7.3, and ranks them by how many printed cells they
-reproduce *to the printed digit*: a value matches a printed ``52.6`` when it
-lies in ``[52.55, 52.65)`` (:func:`rounds_to`).
+grid, the degree-to-radian factor of the joint limits) and of the measurement
+(which point's travel, how often outputs were recorded and whether the
+stopping step was written, how the two-link program wrote its positions) --
+runs every combination within a budget against the published rows of Tables
+6.1, 7.1 and 7.3, and ranks them by how many printed cells they reproduce *to
+the printed digit*: a value matches a printed ``52.6`` when it lies in
+``[52.55, 52.65)`` (:func:`rounds_to`).
 
-No continuous parameter is fitted: every property takes one of a few values,
-each with a one-line rationale a reader can check against the thesis.
+No hypothesis has a continuous parameter: every property takes one of a few
+values, each with a one-line rationale a reader can check against the thesis.
+Two fits are reported as identification evidence only, and say so
+(:func:`output_length_profile`, :func:`theta2_limit_profile`).
 
 Each property is one :class:`Option` list in :data:`PROPERTIES`; a
 :class:`Hypothesis` picks one option per property and maps onto the run
 options of :func:`beetleleg_gen.batch.run_batch` (model name, ``params``
-overrides, ``step_ms``, ``event_mode``) plus measurement choices applied
-to the results (``point``: body or hip; ``record_ms``: outputs recorded only
-every k ms, and ``time_from``: time of travel from the step count or from the
-last record; ``two_link_output``: how the two-link rows' travel was written --
-from the state, with l1 for both links in y, or as a sum of the A.5 body
-velocity over the records -- all but ``point`` evaluated from
-:func:`beetleleg_gen.simulate.simulate` trajectory rows). Nothing here changes a module's state: parameters go through
-``Model.params(overrides)`` (a copy) and stops through
+overrides, ``step_ms``, ``event_mode``, ``limits_deg``) plus measurement
+choices applied to the results (``point``: body or hip; ``record_ms``:
+outputs written only every k ms, ``record_stop``: whether the stopping step is
+written when it falls on a record (:func:`record_index`), and ``time_from``:
+time of travel from the step count or from the last record;
+``two_link_output``: how the two-link rows' travel was written -- from the
+state, with 1 cm for both links (:func:`two_link_positions`), with l1 for
+both links in y, or as a sum of the A.5 body velocity over the records -- all
+but ``point`` evaluated from :func:`beetleleg_gen.simulate.simulate`
+trajectory rows). Nothing here changes a module's state: parameters go
+through ``Model.params(overrides)`` (a copy) and stops through
 ``Model.stop_settings`` (a copy); the text-faithful model stays the default
 everywhere else.
 
@@ -65,7 +72,7 @@ __all__ = ["Option", "Hypothesis", "PROPERTIES", "GRID_PROPERTIES", "BASELINE", 
 SCORED_TABLES = ("6.1", "7.1", "7.3")
 PREDICTED_TABLES = ("6.1", "7.1", "7.2", "7.3")
 COLUMNS = ("time_ms", "xtravel_mm", "ytravel_mm")
-DEFAULT_BUDGET = 5000
+DEFAULT_BUDGET = 8000
 
 
 @dataclass(frozen=True)
@@ -111,6 +118,15 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
         "g_cm_s2",
         (981.0, "981", "standard gravity in cgs, as in the specs", True),
         (980.0, "980", "the textbook rounding 980 cm/s^2", False)),
+    "deg_to_rad": _opts(
+        "deg_to_rad",
+        (math.pi / 180.0, "pi/180", "the joint limits of ch. 6 (0-180 deg, 40-140 deg) converted exactly", True),
+        (3.14 / 180.0, "3.14/180", "pi written as 3.14 in the degree-to-radian factor: 140 deg acts as 139.91 deg",
+         False),
+        (0.01745, "0.01745", "pi/180 = 0.0174533 written to four significant figures: 140 deg acts as 139.97 deg",
+         False),
+        (0.0175, "0.0175", "pi/180 written to three significant figures: 140 deg -> 2.45 rad, acting as 140.37 deg",
+         False)),
     "step_ms": _opts(
         "step_ms",
         (0.1, "0.1", "the project's default fixed RK4 step (ch. 3.2 gives no value)", True),
@@ -137,6 +153,12 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
          "step count", False),
         (1.0, "1", "outputs recorded every 1 ms (same rule)", False),
         (2.0, "2", "outputs recorded every 2 ms (same rule)", False)),
+    "record_stop": _opts(
+        "record_stop",
+        ("before", "before", "with record_ms: the stopping step is not written; travel from the last record "
+         "strictly before it (a loop that writes, steps, then breaks on a violated limit)", True),
+        ("at", "at", "with record_ms: the stopping step is written when it falls on a record (a loop that steps, "
+         "writes every k ms, then checks the limits)", False)),
     "time_from": _opts(
         "time_from",
         ("steps", "steps", "time of travel = steps x h of the run (the stop rule decides the last step)", True),
@@ -153,15 +175,19 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
          "record interval (Euler, left rule, up to the last record); the three-link rows of Table 7.1 are matched by "
          "recorded positions instead (record_ms), so this reads the two-link run's output differently", False),
         ("vsum_y_l1", "vsum_y_l1", "two-link rows: the velocity sum, with l1 for both links in the "
-         "y velocity (the single-length slip of ch. 4.2's printed x_2, thesis line 208)", False)),
+         "y velocity (the single-length slip of ch. 4.2's printed x_2, thesis line 208)", False),
+        ("unit", "unit", "two-link rows: the body's x and y written with 1 cm for both link lengths, "
+         "x = 1.cos th1 - 1.cos(th1 + th2) exactly as ch. 4.2 prints x_2 (thesis line 208; '1.' is how C "
+         "writes the double 1.0); the dynamics keep 10.4 and 11.9 mm", False)),
 }
 
 #: properties evaluated per row from trajectories (not in the grid)
-TRAJECTORY_PROPERTIES = ("record_ms", "time_from", "two_link_output")
+TRAJECTORY_PROPERTIES = ("record_ms", "record_stop", "time_from", "two_link_output")
 
 #: properties searched exhaustively (``record_ms`` and ``time_from`` need one trajectory per run: they are
 #: tried around the grid's best and on its top 10 only)
-GRID_PROPERTIES = ("three_link_model", "tibia_g", "femur_g", "body_g", "g_cm_s2", "step_ms", "stop", "point")
+GRID_PROPERTIES = ("three_link_model", "tibia_g", "femur_g", "body_g", "g_cm_s2", "deg_to_rad", "step_ms", "stop",
+                   "point")
 
 
 @dataclass(frozen=True)
@@ -222,7 +248,33 @@ class Hypothesis:
             params = {"m1_g": v["tibia_g"], "m2_g": v["body_g"], "g_cm_s2": v["g_cm_s2"]}
         else:
             params = {"m1_g": v["tibia_g"], "m2_g": v["femur_g"], "m3_g": v["body_g"], "g_cm_s2": v["g_cm_s2"]}
-        return {"params": params, "step_ms": v["step_ms"], "event_mode": v["stop"]}
+        return {"params": params, "step_ms": v["step_ms"], "event_mode": v["stop"],
+                "limits_deg": limits_as_converted(get_model(self.model_name(base)), v["deg_to_rad"])}
+
+
+def limits_as_converted(model, factor: float) -> dict | None:
+    """The joint limits a program enforces when it converts the spec's degrees with ``factor`` rad/deg.
+
+    Returned as true degrees for :meth:`~beetleleg_gen.kernels.Model.stop_settings` (``None`` for the
+    exact factor).
+
+    Examples
+    --------
+    >>> lim = limits_as_converted(get_model("two-link"), 0.0175)
+    >>> [round(v, 3) for v in lim["theta2"]]
+    [40.107, 140.375]
+    """
+    if factor == math.pi / 180.0:
+        return None
+    stops = model.module.STOPS
+    out = {}
+    for i, name in enumerate(model.module.COORDINATES):
+        pair = []
+        for v in stops[2 * i: 2 * i + 2]:
+            deg = round(math.degrees(v), 9) if math.isfinite(v) else v
+            pair.append(math.degrees(deg * factor) if math.isfinite(deg) else deg)
+        out[name] = tuple(pair)
+    return out
 
 
 BASELINE = Hypothesis(tuple((p, PROPERTIES[p][0].value) for p in PROPERTIES))
@@ -274,14 +326,19 @@ def _hip(angles: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return (p[0] * np.cos(th1) - p[1] * np.cos(th1 + th2)) * 10.0, (p[0] * np.sin(th1) - p[1] * np.sin(th1 + th2)) * 10.0
 
 
+def _limits_key(limits: dict | None):
+    return None if limits is None else tuple(sorted(limits.items()))
+
+
 @functools.lru_cache(maxsize=4096)
-def _batch(model: str, rows: tuple, params: tuple, step_ms: float, event_mode: str) -> dict:
+def _batch(model: str, rows: tuple, params: tuple, step_ms: float, event_mode: str, limits=None) -> dict:
     m = get_model(model)
     xs = [r.x_mm for r in rows]
     ys = [r.y_mm for r in rows]
     tf = [r.t_f for r in rows] if m.friction_joint >= 0 else None
     pd = dict(params)
-    res = run_batch(m, xs, ys, [r.T2 for r in rows], tf, step_ms=step_ms, params=pd, event_mode=event_mode)
+    res = run_batch(m, xs, ys, [r.T2 for r in rows], tf, step_ms=step_ms, params=pd, event_mode=event_mode,
+                    limits_deg=None if limits is None else dict(limits))
     y0, _ = initial_states(m, xs, ys, pd)
     p = m.params(pd)
     hx0, hy0 = _hip(y0[:, :m.n], p)
@@ -290,71 +347,122 @@ def _batch(model: str, rows: tuple, params: tuple, step_ms: float, event_mode: s
             "hip": (hx1 - hx0, hy1 - hy0), "reason": res.stop_reasons}
 
 
-def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: str, time_from: str = "steps"):
+@functools.lru_cache(maxsize=4096)
+def _trajectory(model: str, row: ThesisRow, params: tuple, step_ms: float, event_mode: str, limits=None):
+    """(time_ms, trajectory rows, column names) of one run: row 0 the start, every step, the last row the stop."""
     from beetleleg_gen.simulate import simulate
 
     m = get_model(model)
     r = simulate(m, row.x_mm, row.y_mm, row.T2, row.t_f if m.friction_joint >= 0 else None, trajectory=True,
-                 step_ms=opts["step_ms"], params=opts["params"], event_mode=opts["event_mode"])
+                 step_ms=step_ms, params=dict(params), event_mode=event_mode,
+                 limits_deg=None if limits is None else dict(limits))
     traj = r.trajectory
-    cols = m.module.TRAJ_COLUMNS
-    n = max(1, int(round(record_ms / opts["step_ms"])))
-    last = ((len(traj) - 2) // n) * n if len(traj) > 1 else 0  # last record strictly before the stop row
+    traj.setflags(write=False)
+    return r.time_ms, traj, m.module.TRAJ_COLUMNS
+
+
+def record_index(n_rows: int, every: int | None, record_stop: str = "before") -> int:
+    """Index of the last written output row of a trajectory of ``n_rows`` rows (0: start, last: stop).
+
+    Outputs are written every ``every`` steps from the start (``None``: the final state is the
+    output). ``record_stop="before"``: the stopping row is never written, the last record is the last
+    multiple of ``every`` strictly before it; ``"at"``: it is written when it is a multiple.
+
+    Examples
+    --------
+    >>> record_index(531, 10), record_index(531, 10, "at"), record_index(531, None)
+    (520, 530, 530)
+    >>> record_index(530, 10), record_index(530, 10, "at")
+    (520, 520)
+    """
+    last = n_rows - 1
+    if every is None or last <= 0:
+        return max(last, 0)
+    if record_stop not in ("before", "at"):
+        raise InputError(f"record_stop = {record_stop!r}; allowed: before, at")
+    return (last // every) * every if record_stop == "at" else ((last - 1) // every) * every
+
+
+def _every(record_ms, step_ms: float) -> int | None:
+    return None if record_ms is None else max(1, int(round(record_ms / step_ms)))
+
+
+def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: str, time_from: str = "steps",
+              record_stop: str = "before"):
+    t_ms, traj, cols = _trajectory(model, row, tuple(sorted(opts["params"].items())), float(opts["step_ms"]),
+                                   opts["event_mode"], _limits_key(opts.get("limits_deg")))
+    m = get_model(model)
+    last = record_index(len(traj), _every(record_ms, opts["step_ms"]), record_stop)
     if point == "hip":
         p = m.params(opts["params"])
         ang = traj[:, [cols.index("theta1"), cols.index("theta2")]]
         x, y = _hip(ang, p)
     else:
         x, y = traj[:, cols.index("body_x_cm")] * 10.0, traj[:, cols.index("body_y_cm")] * 10.0
-    t = traj[last, cols.index("t_s")] * 1e3 if time_from == "record" else r.time_ms
+    t = traj[last, cols.index("t_s")] * 1e3 if time_from == "record" else t_ms
     return t, x[last] - x[0], y[last] - y[0]
+
+
+def two_link_positions(th1, th2, output: str, l1_cm: float, l2_cm: float):
+    """The body's (x, y) in mm as a two-link program would write them under ``output``.
+
+    ``state``: x = l1 cos th1 - l2 cos(th1 + th2), y = l1 sin th1 - l2 sin(th1 + th2) (ch. 4.2);
+    ``y_l1``: l1 for both links in y; ``unit``: 1 cm for both links in x and y (the printed
+    ``x_2 = 1.cos th1 - 1.cos(th1 + th2)``).
+
+    Examples
+    --------
+    >>> x, y = two_link_positions(np.pi / 2, np.pi / 2, "unit", 1.04, 1.19)
+    >>> round(float(x), 12), round(float(y), 12)
+    (10.0, 10.0)
+    """
+    if output == "unit":
+        l1_cm = l2_cm = 1.0
+    ly = l1_cm if output == "y_l1" else l2_cm
+    x = (l1_cm * np.cos(th1) - l2_cm * np.cos(th1 + th2)) * 10.0
+    y = (l1_cm * np.sin(th1) - ly * np.sin(th1 + th2)) * 10.0
+    return x, y
 
 
 @functools.lru_cache(maxsize=8192)
 def _two_link_output(model: str, row: ThesisRow, params: tuple, step_ms: float, event_mode: str,
-                     record_ms, time_from: str, output: str) -> tuple[float, float, float]:
+                     record_ms, time_from: str, output: str, record_stop: str = "before",
+                     limits=None) -> tuple[float, float, float]:
     """(time, xtravel, ytravel) of a two-link row under ``two_link_output`` (see :data:`PROPERTIES`).
 
-    The trajectory has one row per step (row 0: the start; last row: the stop). Records are every
-    ``record_ms / step_ms`` steps from the start (every step without ``record_ms``). ``y_l1`` takes the
-    positions at the last record strictly before the stop row (the final state without ``record_ms``);
-    ``vsum*`` sums the body velocity at every record but the last times the record interval.
+    Records are every ``record_ms / step_ms`` steps from the start (every step without ``record_ms``),
+    the last one chosen by :func:`record_index`. ``state``, ``y_l1`` and ``unit`` take the positions
+    (:func:`two_link_positions`) at the last record; ``vsum*`` sums the body velocity at every record
+    but the last times the record interval.
     """
-    from beetleleg_gen.simulate import simulate
-
-    m = get_model(model)
-    pd = dict(params)
-    r = simulate(m, row.x_mm, row.y_mm, row.T2, None, trajectory=True, step_ms=step_ms, params=pd,
-                 event_mode=event_mode)
-    traj = r.trajectory
-    cols = m.module.TRAJ_COLUMNS
-    p = m.params(pd)
+    t_ms, traj, cols = _trajectory(model, row, params, step_ms, event_mode, limits)
+    p = get_model(model).params(dict(params))
     l1, l2 = p[0], p[1]
     th1, th2 = traj[:, cols.index("theta1")], traj[:, cols.index("theta2")]
-    ly = l1 if output in ("y_l1", "vsum_y_l1") else l2
-    n = 1 if record_ms is None else max(1, int(round(record_ms / step_ms)))
-    if output == "y_l1":
-        last = len(traj) - 1 if record_ms is None else (((len(traj) - 2) // n) * n if len(traj) > 1 else 0)
-        x = (l1 * np.cos(th1) - l2 * np.cos(th1 + th2)) * 10.0
-        y = (l1 * np.sin(th1) - ly * np.sin(th1 + th2)) * 10.0
+    n = _every(record_ms, step_ms)
+    last = record_index(len(traj), n, record_stop)
+    if output in ("state", "y_l1", "unit"):
+        x, y = two_link_positions(th1, th2, output, l1, l2)
         xt, yt = x[last] - x[0], y[last] - y[0]
     else:
+        ly = l1 if output == "vsum_y_l1" else l2
         w1, w2 = traj[:, cols.index("dtheta1")], traj[:, cols.index("dtheta2")]
-        idx = np.arange(0, len(traj), n)
-        last = int(idx[-1])
+        idx = np.arange(0, last + 1, n or 1)
         a, b, u1, u12 = th1[idx], th1[idx] + th2[idx], w1[idx], w1[idx] + w2[idx]
         vx = -u1 * l1 * np.sin(a) + l2 * u12 * np.sin(b)          # A.5 v1 (l3 = 0), cm/s
         vy = u1 * l1 * np.cos(a) - ly * u12 * np.cos(b)
-        dt = n * step_ms * 1e-3
+        dt = (n or 1) * step_ms * 1e-3
         xt, yt = float(np.sum(vx[:-1]) * dt * 10.0), float(np.sum(vy[:-1]) * dt * 10.0)
-    t = traj[last, cols.index("t_s")] * 1e3 if (time_from == "record" and record_ms is not None) else r.time_ms
+    t = traj[last, cols.index("t_s")] * 1e3 if (time_from == "record" and record_ms is not None) else t_ms
     return float(t), float(xt), float(yt)
 
 
 @functools.lru_cache(maxsize=8192)
-def _recorded_cached(model, row, params, step_ms, event_mode, record_ms, point, time_from):
-    return _recorded(model, row, {"params": dict(params), "step_ms": step_ms, "event_mode": event_mode}, record_ms,
-                     point, time_from)
+def _recorded_cached(model, row, params, step_ms, event_mode, record_ms, point, time_from, record_stop="before",
+                     limits=None):
+    return _recorded(model, row, {"params": dict(params), "step_ms": step_ms, "event_mode": event_mode,
+                                  "limits_deg": None if limits is None else dict(limits)},
+                     record_ms, point, time_from, record_stop)
 
 
 def evaluate(hyp: Hypothesis, rows) -> list[dict]:
@@ -368,15 +476,16 @@ def evaluate(hyp: Hypothesis, rows) -> list[dict]:
     for base, idx in groups.items():
         opts = hyp.run_options(base)
         model = hyp.model_name(base)
+        lim = _limits_key(opts["limits_deg"])
         if base == "two-link" and v["two_link_output"] != "state":
             key = tuple(sorted(opts["params"].items()))
             for i in idx:
                 t, x, y = _two_link_output(model, rows[i], key, float(opts["step_ms"]), opts["event_mode"],
-                                           v["record_ms"], v["time_from"], v["two_link_output"])
+                                           v["record_ms"], v["time_from"], v["two_link_output"], v["record_stop"], lim)
                 out[i] = {"time_ms": t, "xtravel_mm": x, "ytravel_mm": y}
         elif v["record_ms"] is None:
             b = _batch(model, tuple(rows[i] for i in idx), tuple(sorted(opts["params"].items())),
-                       float(opts["step_ms"]), opts["event_mode"])
+                       float(opts["step_ms"]), opts["event_mode"], lim)
             xs, ys = b[v["point"]]
             for k, i in enumerate(idx):
                 out[i] = {"time_ms": float(b["time_ms"][k]), "xtravel_mm": float(xs[k]), "ytravel_mm": float(ys[k])}
@@ -384,7 +493,7 @@ def evaluate(hyp: Hypothesis, rows) -> list[dict]:
             for i in idx:
                 t, x, y = _recorded_cached(model, rows[i], tuple(sorted(opts["params"].items())),
                                            float(opts["step_ms"]), opts["event_mode"], v["record_ms"], v["point"],
-                                           v["time_from"])
+                                           v["time_from"], v["record_stop"], lim)
                 out[i] = {"time_ms": float(t), "xtravel_mm": float(x), "ytravel_mm": float(y)}
     return out
 
@@ -475,6 +584,98 @@ def neighbourhood(best: Hypothesis) -> dict:
     return out
 
 
+def _two_link_rows() -> list[ThesisRow]:
+    return [r for r in published_rows() if r.model == "two-link"]
+
+
+def output_length_profile(hyp: Hypothesis, lengths_mm=None) -> dict:
+    """How sharply Table 6.1 picks the link length the two-link program wrote its positions with.
+
+    Every published Table 6.1 row is run under ``hyp`` (its stop, step, limits and record rule); the
+    body's travel is then written as ``x = L (cos th1 - cos(th1 + th2))``, ``y = L (sin th1 - sin(th1 + th2))``
+    for each trial ``L`` (both links the same length, mm). Reported: matched cells per ``L``, and ``L``
+    fitted by least squares to the printed xtravel and ytravel -- separately and together -- with its
+    standard error (from the residuals). The fit is evidence only; the hypothesis itself is the
+    discrete ``two_link_output = unit`` (L = 10 mm, the printed ``1.``).
+
+    Returns
+    -------
+    dict
+        ``profile``: list of ``{L_mm, x_matches, y_matches, n_x, n_y, x_median_rel_pct}``; ``fit``:
+        ``{x, y, both}`` each ``{L_mm, se_mm, n}``.
+    """
+    if lengths_mm is None:
+        lengths_mm = [round(9.0 + 0.1 * k, 1) for k in range(21)]
+    rows = _two_link_rows()
+    opts = hyp.run_options("two-link")
+    key = tuple(sorted(opts["params"].items()))
+    lim = _limits_key(opts["limits_deg"])
+    n = _every(hyp.values["record_ms"], float(opts["step_ms"]))
+    dec = printed_decimals()
+    ax, ay, px, py, dx, dy = [], [], [], [], [], []
+    for r in rows:
+        _, traj, cols = _trajectory("two-link", r, key, float(opts["step_ms"]), opts["event_mode"], lim)
+        last = record_index(len(traj), n, hyp.values["record_stop"])
+        th1, th2 = traj[:, cols.index("theta1")], traj[:, cols.index("theta2")]
+        a = lambda f, i: f(th1[i]) - f(th1[i] + th2[i])  # noqa: E731
+        ax.append(a(np.cos, last) - a(np.cos, 0))
+        px.append(r.xtravel_mm)
+        dx.append(dec[row_key(r)]["xtravel_mm"])
+        if r.ytravel_mm is not None:
+            ay.append(a(np.sin, last) - a(np.sin, 0))
+            py.append(r.ytravel_mm)
+            dy.append(dec[row_key(r)]["ytravel_mm"])
+    ax, ay, px, py = map(np.asarray, (ax, ay, px, py))
+    profile = []
+    for L in lengths_mm:
+        xs, ys = L * ax, L * ay
+        profile.append({"L_mm": float(L), "x_matches": int(sum(rounds_to(v, q, d) for v, q, d in zip(xs, px, dx))),
+                        "y_matches": int(sum(rounds_to(v, q, d) for v, q, d in zip(ys, py, dy))),
+                        "n_x": len(px), "n_y": len(py),
+                        "x_median_rel_pct": float(np.median(np.abs(xs - px) / np.abs(px)) * 100)})
+
+    def fit(a, b):
+        L = float(a @ b / (a @ a))
+        res = b - L * a
+        se = float(np.sqrt(res @ res / (len(b) - 1) / (a @ a)))
+        return {"L_mm": L, "se_mm": se, "n": len(b)}
+    return {"profile": profile, "fit": {"x": fit(ax, px), "y": fit(ay, py),
+                                        "both": fit(np.concatenate([ax, ay]), np.concatenate([px, py]))}}
+
+
+def theta2_limit_profile(hyp: Hypothesis, limits_deg=None) -> dict:
+    """How sharply Table 6.1's times pick the knee limit the two-link program stopped at.
+
+    Every published Table 6.1 row is run under ``hyp`` with the upper theta2 limit set to each trial
+    value (degrees, as the angle acts); reported: time cells matched per value, the interval of values
+    that match the most, and where each ``deg_to_rad`` option puts 140 deg. The interval is fitted to
+    the data (evidence only); the hypothesis is the discrete ``deg_to_rad`` option.
+    """
+    if limits_deg is None:
+        limits_deg = [round(139.8 + 0.01 * k, 2) for k in range(81)]
+    rows = _two_link_rows()
+    opts = hyp.run_options("two-link")
+    m = get_model("two-link")
+    base = dict(opts["limits_deg"] or {})
+    dec = printed_decimals()
+
+    def matches(hi):
+        lim = dict(base) | {"theta2": (base.get("theta2", (None, None))[0], hi)}
+        res = run_batch(m, [r.x_mm for r in rows], [r.y_mm for r in rows], [r.T2 for r in rows],
+                        step_ms=opts["step_ms"], params=opts["params"], event_mode=opts["event_mode"],
+                        limits_deg=lim)
+        return int(sum(rounds_to(float(t), r.time_ms, dec[row_key(r)]["time_ms"]) for t, r in zip(res.time_ms, rows)))
+    profile = [{"theta2_max_deg": float(v), "time_matches": matches(v)} for v in limits_deg]
+    best = max(p["time_matches"] for p in profile)
+    top = [p["theta2_max_deg"] for p in profile if p["time_matches"] == best]
+    options = []
+    for o in PROPERTIES["deg_to_rad"]:
+        acting = math.degrees(140.0 * o.value)
+        options.append({"deg_to_rad": o.label, "theta2_max_acting_deg": acting, "time_matches": matches(acting)})
+    return {"profile": profile, "n": len(rows), "best_matches": best, "best_interval_deg": [min(top), max(top)],
+            "contiguous": len(top) == round((max(top) - min(top)) / 0.01) + 1, "options": options}
+
+
 def predictions(hyp: Hypothesis) -> list[dict]:
     """``hyp`` run on every row (published and withheld) of Tables 6.1, 7.1, 7.2, 7.3."""
     rows = [r for t in PREDICTED_TABLES for r in load_rows(t)]
@@ -524,24 +725,23 @@ def render_markdown(result: dict) -> str:
          "Mallysetty (1992), Tables 6.1 (two-link), 7.1 and 7.3 (three-link): every published cell against "
          "discrete, documented alternatives to the text (`beetleleg_gen/forensics.py`, `PROPERTIES`). A model "
          "value *matches* a printed cell when it rounds to the printed digits (52.6 matches [52.55, 52.65); "
-         "'9.0' has one decimal, '18' none). No continuous parameter is fitted.", "",
+         "'9.0' has one decimal, '18' none). No hypothesis has a continuous parameter; the two fits under "
+         "Identification are evidence only.", "",
          f"Searched: {result['searched']} hypotheses (the full product of {', '.join(GRID_PROPERTIES)}"
          + ("" if result["max_changed"] < 0 else f", at most {result['max_changed']} properties changed from the "
-            "text, to fit the budget") + f") x {result['rows']} published rows. `record_ms` (outputs recorded only "
-         "every k ms) and `time_from` need one trajectory per run: they are evaluated from "
-         "`simulate(..., trajectory=True)` rows (the last row whose step index is a multiple of k/h, strictly "
-         "before the stop row; time of travel from the step count unless `time_from=record`), around the "
-         "grid's best hypothesis and on its top 10. `two_link_output` (how the two-link rows' travel was "
-         "written: from the state, with l1 for both links in y, or as a sum of the A.5 body velocity over "
-         "the records) is evaluated the same way, for the rows of Table 6.1 only. The runs of the grid use "
-         "the batch kernel; hip travel is computed from the start and end angles.", "",
+            "text, to fit the budget") + f") x {result['rows']} published rows. The measurement options "
+         "(`record_ms`: outputs written every k ms; `record_stop`: whether the stopping step is written when it "
+         "falls on a record; `time_from`; `two_link_output`: how the two-link program wrote the body's position, "
+         "Table 6.1 only) need one trajectory per run: they are evaluated from `simulate(..., trajectory=True)` "
+         "rows, around the grid's best hypothesis (one property at a time, repeated until none helps) and, in "
+         "every combination, on the grid's top 10. The runs of the grid use the batch kernel; hip travel is "
+         "computed from the start and end angles.", "",
          "## Ranking (top 10)", "",
          "Counts are matched cells / published cells; x columns: median relative error and worst absolute "
          "error of xtravel.", ""]
     L += _ranking_table(ranked, 10)
-    L += ["", f"Ranked: the {result['searched']} grid hypotheses plus the top 10 of them with each `record_ms` "
-          f"option and with each `two_link_output` option under each `record_ms` option "
-          f"({result['searched_extra']} more). "
+    L += ["", f"Ranked: the {result['searched']} grid hypotheses plus the top 10 of them with every combination "
+          f"of `record_ms`, `record_stop` and `two_link_output` ({result['searched_extra']} more). "
           f"The text-faithful models (`text`) rank {result['text_rank']} of {len(ranked)} "
           f"({result['text_score']['matches']}/{result['text_score']['cells']} cells).", "",
           "### Best per table", "", "Each table on its own (ties broken as in the overall ranking; for Table 6.1 only the properties a "
@@ -566,6 +766,7 @@ def render_markdown(result: dict) -> str:
                      f"{_cell(e, '7.1', 'time_ms')} | {_cell(e, '7.1', 'xtravel_mm')} | "
                      f"{_cell(e, '7.1', 'ytravel_mm')} | {e['median_rel_x_pct']:.2f} % |")
         L.append("")
+    L += _fit_sections(result)
     L += ["## The issue's bar", ""]
     for k, v in result["bar"].items():
         L.append(f"* {k}: {v}")
@@ -586,6 +787,37 @@ def render_markdown(result: dict) -> str:
                      + " | ".join("-" if p[c] is None else f"{p[c]:.3f}" for c in COLUMNS) + " |")
     L += ["", "## Findings and what they do not explain", ""] + [f"* {f}" for f in result["findings"]] + [""]
     return "\n".join(L)
+
+
+def _fit_sections(result: dict) -> list[str]:
+    """The two fitted-evidence sections (output length, knee limit) of the report."""
+    ol, tl = result["output_length"], result["theta2_limit"]
+    f = ol["fit"]
+    L = ["### Two-link output length (a fit, shown as evidence only)", "",
+         "Table 6.1's rows run under the best hypothesis, their travel written with one trial length L for both "
+         "links (`x = L (cos th1 - cos(th1 + th2))`, the same for y). The hypothesis is the discrete `unit` "
+         "(L = 10 mm, the printed `1.`); the least-squares L is fitted to the printed cells to show how sharply "
+         "the data pick it:", "",
+         f"* from xtravel ({f['x']['n']} cells): L = {f['x']['L_mm']:.3f} ± {f['x']['se_mm']:.3f} mm; "
+         f"from ytravel ({f['y']['n']}): {f['y']['L_mm']:.2f} ± {f['y']['se_mm']:.2f} mm; both: "
+         f"{f['both']['L_mm']:.3f} ± {f['both']['se_mm']:.3f} mm (the true links: 10.4 and 11.9 mm).", "",
+         "| L (mm) | " + " | ".join(f"{e['L_mm']:g}" for e in ol["profile"]) + " |",
+         "|---|" + "---|" * len(ol["profile"]),
+         "| 6.1 x matched | " + " | ".join(str(e["x_matches"]) for e in ol["profile"]) + " |",
+         "| 6.1 y matched | " + " | ".join(str(e["y_matches"]) for e in ol["profile"]) + " |", "",
+         "### Knee limit (a fitted interval, shown as evidence only)", "",
+         f"Table 6.1's times under the best hypothesis with the upper theta2 limit set to each trial value: the "
+         f"most matched, {tl['best_matches']} of {tl['n']}, for limits in [{tl['best_interval_deg'][0]:.2f}, "
+         f"{tl['best_interval_deg'][1]:.2f}] deg" + (" (one contiguous run)." if tl["contiguous"] else
+                                                     " (not one contiguous run)."), "",
+         "| deg_to_rad | 140 deg acts as | 6.1 times matched |", "|---|---|---|"]
+    for o in tl["options"]:
+        L.append(f"| {o['deg_to_rad']} | {o['theta2_max_acting_deg']:.3f} deg | {o['time_matches']}/{tl['n']} |")
+    prof = [e for e in tl["profile"] if round(e["theta2_max_deg"] * 100) % 5 == 0]
+    L += ["", "| theta2 limit (deg) | " + " | ".join(f"{e['theta2_max_deg']:.2f}" for e in prof) + " |",
+          "|---|" + "---|" * len(prof),
+          "| 6.1 times matched | " + " | ".join(str(e["time_matches"]) for e in prof) + " |", ""]
+    return L
 
 
 def _findings(result: dict) -> list[str]:
@@ -621,12 +853,27 @@ def _findings(result: dict) -> list[str]:
                            f"({' '.join(f'{v:g}' for v in pub)}); the best hypothesis gives "
                            f"{' '.join(f'{v:.3f}' for v in got)}: the pattern of rises and falls is "
                            + ("reproduced." if same else "not reproduced."))
-    s = result["best"]
-    t61, t71 = s["tables"]["6.1"], s["tables"]["7.1"]
-    out.append(f"Still unexplained: xtravel is matched in {t61['xtravel_mm']['matches']}/{t61['xtravel_mm']['n']} "
-               f"rows of Table 6.1 and {t71['xtravel_mm']['matches']}/{t71['xtravel_mm']['n']} of Table 7.1 "
-               f"(median errors {t61['xtravel_mm']['median_rel_pct']:.2f} % and "
-               f"{t71['xtravel_mm']['median_rel_pct']:.2f} %).")
+    if "output_length" in result:
+        fx = result["output_length"]["fit"]["x"]
+        z = abs(fx["L_mm"] - 10.0) / fx["se_mm"] if fx["se_mm"] > 0 else math.inf
+        out.append(f"Fitted as evidence (not used): the length Table 6.1's xtravel implies for both links is "
+                   f"{fx['L_mm']:.3f} ± {fx['se_mm']:.3f} mm, {z:.1f} standard errors from the printed `1.` "
+                   f"(10 mm) and {abs(fx['L_mm'] - 10.4) / fx['se_mm']:.0f} from the tibia's 10.4 mm.")
+    if "theta2_limit" in result:
+        tl = result["theta2_limit"]
+        lo, hi = tl["best_interval_deg"]
+        inside = [o["deg_to_rad"] for o in tl["options"] if lo - 0.005 <= o["theta2_max_acting_deg"] <= hi + 0.005]
+        out.append(f"Fitted as evidence (not used): Table 6.1's times put the knee limit in [{lo:.2f}, {hi:.2f}] deg "
+                   f"({tl['best_matches']}/{tl['n']} times); of the deg_to_rad options "
+                   + (", ".join(inside) if inside else "none") + " lands there.")
+    missed = {}
+    for d in result["rows_detail"]:
+        for c in COLUMNS:
+            if d["thesis_" + c] is not None and not d[c + "_match"]:
+                missed.setdefault((d["table"], c), []).append(
+                    f"set {d['set']} T2 {d['T2']:g}: {d['thesis_' + c]:g} vs {d[c]:.3f}")
+    for (table, c), items in sorted(missed.items()):
+        out.append(f"Still unmatched, Table {table} {c} ({len(items)}): " + "; ".join(items) + ".")
     return out
 
 
@@ -636,28 +883,32 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
     ranked = found["ranked"]
     best_hyp = ranked[0]["hypothesis"]
     # measurement options not in the grid: try them around the grid's best, keep one only if it scores better
+    # (coordinate ascent, repeated until no single change helps: the record options interact)
     nb = neighbourhood(best_hyp)
-    for prop in PROPERTIES:
-        if prop not in GRID_PROPERTIES:
+    for _ in range(len(TRAJECTORY_PROPERTIES) + 1):
+        changed = False
+        for prop in TRAJECTORY_PROPERTIES:
             top = min(nb[prop], key=_rank_key)
             if not top["chosen"]:
                 best_hyp = best_hyp.with_(**{prop: next(o.value for o in PROPERTIES[prop] if o.label == top["value"])})
                 nb = neighbourhood(best_hyp)
-    # the measurement options outside the grid, on the grid's top 10: they join the ranking
+                changed = True
+        if not changed:
+            break
+    # the measurement options outside the grid, on the grid's top 10 -- every record_ms x record_stop x
+    # two_link_output combination (two_link_output acts on Table 6.1 only): they join the ranking
     extra = [score(h) | {"hypothesis": h} for s in found["ranked"][:10]
-             for o in PROPERTIES["record_ms"] if o.value is not None
-             for h in [s["hypothesis"].with_(record_ms=o.value)]]
-    # the two-link output options (Table 6.1), on the same top 10 with every record_ms option
-    extra += [score(h) | {"hypothesis": h} for s in found["ranked"][:10]
-              for r in PROPERTIES["record_ms"] for o in PROPERTIES["two_link_output"] if not o.text
-              for h in [s["hypothesis"].with_(record_ms=r.value, two_link_output=o.value)]]
+             for r in PROPERTIES["record_ms"] for w in PROPERTIES["record_stop"]
+             for o in PROPERTIES["two_link_output"]
+             if not (r.value is None and (not w.text or o.text))
+             for h in [s["hypothesis"].with_(record_ms=r.value, record_stop=w.value, two_link_output=o.value)]]
     seen_names = {s["name"] for s in ranked}
     extra = [e for e in extra if e["name"] not in seen_names and not seen_names.add(e["name"])]
     ranked = sorted(ranked + extra, key=_rank_key)
     per_table = {}
     for t in SCORED_TABLES:
         # a two-link table does not see the three-link options (nor body vs hip: the same point there)
-        skip = ("three_link_model", "femur_g", "point") if t == "6.1" else ()
+        skip = ("three_link_model", "femur_g", "point") if t == "6.1" else ("two_link_output",)
         def tkey(sc, t=t):
             return (-sum(c["matches"] for c in sc["tables"][t].values()),) + _rank_key(sc)
         seen, entries = set(), []
@@ -711,6 +962,8 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "neighbourhood": nb, "text_score": text_score, "text_rank": text_names.index("text") + 1,
         "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp), "best_hyp": best_hyp,
     }
+    result["output_length"] = output_length_profile(best_hyp)
+    result["theta2_limit"] = theta2_limit_profile(best_hyp)
     result["findings"] = _findings(result)
     return result
 

@@ -181,18 +181,46 @@ class Model:
         """The model this one is a documented variant of, or None."""
         return VARIANTS.get(self.name)
 
-    def stop_settings(self, event_mode: str = "located") -> np.ndarray:
-        """The STOPS array with the event mode set.
+    def stop_settings(self, event_mode: str = "located", limits_deg: dict | None = None) -> np.ndarray:
+        """The STOPS array with the event mode set (a copy; the module's is never changed).
 
         ``located`` (default): the stop is found inside the last step;
         ``grid_before`` / ``grid_after``: the run ends on the last grid point
         inside the limits / the first past them.
+
+        ``limits_deg`` overrides joint limits: ``{"theta2": (40, 150)}`` (degrees; a side
+        given as None keeps the spec's value, ``-inf``/``inf`` removes it).
+
+        Examples
+        --------
+        >>> m = get_model("two-link")
+        >>> [round(math.degrees(a), 6) for a in m.stop_settings(limits_deg={"theta2": (None, 150)})[2:4]]
+        [40.0, 150.0]
         """
         modes = self.module.EVENT_MODES
         if event_mode not in modes:
             raise InputError(f"event mode {event_mode!r}; allowed: {', '.join(modes)}")
         stops = self.module.STOPS.copy()
         stops[self.module.EVENT_MODE_INDEX] = modes.index(event_mode)
+        coords = self.module.COORDINATES
+        for name, pair in (limits_deg or {}).items():
+            if name not in coords:
+                raise InputError(f"joint limit for unknown coordinate {name!r}; allowed: {', '.join(coords)}")
+            try:
+                lo, hi = pair
+            except (TypeError, ValueError):
+                raise InputError(f"joint limit {name} = {pair!r} must be a pair (low, high) in degrees") from None
+            i = coords.index(name)
+            for k, v in ((0, lo), (1, hi)):
+                if v is None:
+                    continue
+                v = float(v)
+                if math.isnan(v):
+                    raise InputError(f"joint limit {name} = {pair!r}: NaN is not allowed (degrees or +-inf)")
+                stops[2 * i + k] = math.radians(v)
+            if not stops[2 * i] < stops[2 * i + 1]:
+                raise InputError(f"joint limit {name} = [{math.degrees(stops[2 * i]):g}, "
+                                 f"{math.degrees(stops[2 * i + 1]):g}] deg: the low limit must be below the high one")
         return stops
 
     def kernel(self, name: str):

@@ -133,7 +133,8 @@ def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=N
 def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
              *, frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
              t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
-             params: dict | None = None, event_mode: str = "located") -> RunResult:
+             params: dict | None = None, event_mode: str = "located",
+             limits_deg: dict | None = None) -> RunResult:
     """Run one case from rest.
 
     Parameters
@@ -160,6 +161,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     event_mode : str
         ``located`` (default): the stop is found inside the last step;
         ``grid_before``/``grid_after``: the run ends on the grid point before/after it.
+    limits_deg : dict, optional
+        Joint limit overrides, degrees: ``{"theta2": (40, 150)}`` (see
+        :meth:`~beetleleg_gen.kernels.Model.stop_settings`).
 
     Returns
     -------
@@ -174,7 +178,7 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
         m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params)
     run = m.kernel(f"run_{mode}")
-    stops = m.stop_settings(event_mode)
+    stops = m.stop_settings(event_mode, limits_deg)
     ncol = len(m.module.TRAJ_COLUMNS)
     y_end = np.empty(2 * m.n)
     out = np.empty(len(m.module.OUT_FIELDS))
@@ -238,6 +242,26 @@ def _parse_param(text: str) -> tuple[str, float]:
     return k.strip(), check_finite(k.strip(), v, positive=True)
 
 
+def _parse_limit(text: str) -> tuple[str, tuple[float, float]]:
+    """``theta2=40:150`` -> ("theta2", (40.0, 150.0)); an empty side keeps the spec's limit."""
+    name, sep, rng = text.partition("=")
+    lo, sep2, hi = rng.partition(":")
+    if not sep or not sep2:
+        raise InputError(f"--limit {text!r} must be NAME=LOW:HIGH in degrees, e.g. theta2=40:150")
+
+    def side(v):
+        if not v.strip():
+            return None
+        try:
+            x = float(v)
+        except ValueError:
+            raise InputError(f"--limit {text!r}: {v!r} is not a number of degrees") from None
+        if math.isnan(x):
+            raise InputError(f"--limit {text!r}: NaN is not allowed (degrees or +-inf)")
+        return x
+    return name.strip(), (side(lo), side(hi))
+
+
 def build_parser() -> ArgumentParser:
     ap = ArgumentParser(
         prog="python -m beetleleg_gen.simulate",
@@ -261,6 +285,9 @@ def build_parser() -> ArgumentParser:
                     help="stop with 'max_time' after this long, ms (default 2000)")
     ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                     help="override a model parameter (cgs), e.g. l1_cm=1.04; repeatable")
+    ap.add_argument("--limit", action="append", default=[], metavar="NAME=LOW:HIGH",
+                    help="override a joint limit, degrees, e.g. theta2=40:150 (an empty side keeps the "
+                         "spec's); repeatable")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--trajectory", metavar="FILE.csv", help="write the body's trajectory as CSV")
     return ap
@@ -269,9 +296,11 @@ def build_parser() -> ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     params = dict(_parse_param(t) for t in args.param)
+    limits = dict(_parse_limit(t) for t in args.limit)
     r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
-                 trajectory=bool(args.trajectory), params=params, event_mode=args.event)
+                 trajectory=bool(args.trajectory), params=params, event_mode=args.event,
+                 limits_deg=limits or None)
     if args.trajectory:
         write_trajectory_csv(r, args.trajectory)
     if args.json:
