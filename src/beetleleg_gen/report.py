@@ -336,7 +336,9 @@ def render_thesis_report(study: dict, settings, meta: dict, figs, formats) -> st
           "states them (ch. 2, 4-7), nothing fitted to the tables. Where they disagree with the printed "
           "numbers, the disagreement is reported here, not tuned away; it is several per cent in places. "
           "Rows whose results the thesis withholds (Table 7.2, Table 7.3 for t_f > 10) are run and shown "
-          "without a comparison.", ""]
+          "without a comparison. Why the printed numbers differ from the text's model -- which discrete "
+          "implementation choices of the original program reproduce them -- is the subject of "
+          "`python -m beetleleg_gen.forensics` (`make forensics`: out/forensics/forensics.md).", ""]
     L += _headline(stats)
     L += ["", "Per table and column (diff = ours - thesis; relative diffs in % of the thesis's value; "
           "none for ytravel, which crosses zero):", "", _agreement_table(stats)]
