@@ -302,3 +302,16 @@ def test_fitted_evidence_picks_the_discrete_hypotheses():
     acting = {o["deg_to_rad"]: o for o in tl["options"]}
     assert lo <= acting["0.0175"]["theta2_max_acting_deg"] <= hi + 0.05
     assert acting["0.0175"]["time_matches"] == tl["best_matches"] > acting["pi/180"]["time_matches"]
+
+
+def test_each_half_of_the_rows_picks_the_same_program():
+    a, b = F.split_halves()
+    rows = F.published_rows()
+    assert sorted(map(F.row_key, a + b)) == sorted(map(F.row_key, rows)) and abs(len(a) - len(b)) <= 3
+    assert not set(map(F.row_key, a)) & set(map(F.row_key, b))
+    checked = {e["prop"]: e for e in F.split_half_check(BEST)}
+    assert set(checked) == set(F.PROPERTIES)
+    for prop in ("three_link_model", "femur_g", "deg_to_rad", "stop", "record_ms", "two_link_output"):
+        e = checked[prop]
+        assert e["half_a"] == e["half_b"] == e["chosen"], e
+        assert e["half_a_matches"] > e["half_a_runner_up"] and e["half_b_matches"] > e["half_b_runner_up"], e

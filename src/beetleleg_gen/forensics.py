@@ -66,7 +66,8 @@ from beetleleg_gen.output import OutputFolder, json_text
 from beetleleg_gen.thesis_data import ThesisRow, load_rows
 
 __all__ = ["Option", "Hypothesis", "PROPERTIES", "GRID_PROPERTIES", "BASELINE", "rounds_to", "printed_decimals",
-           "evaluate", "score", "search", "neighbourhood", "predictions", "render_markdown", "main"]
+           "evaluate", "score", "search", "neighbourhood", "split_half_check", "output_length_profile",
+           "theta2_limit_profile", "record_index", "two_link_positions", "predictions", "render_markdown", "main"]
 
 #: tables whose published rows are scored; tables predicted in ``predictions``
 SCORED_TABLES = ("6.1", "7.1", "7.3")
@@ -177,8 +178,8 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
         ("vsum_y_l1", "vsum_y_l1", "two-link rows: the velocity sum, with l1 for both links in the "
          "y velocity (the single-length slip of ch. 4.2's printed x_2, thesis line 208)", False),
         ("unit", "unit", "two-link rows: the body's x and y written with 1 cm for both link lengths, "
-         "x = 1.cos th1 - 1.cos(th1 + th2) exactly as ch. 4.2 prints x_2 (thesis line 208; '1.' is how C "
-         "writes the double 1.0); the dynamics keep 10.4 and 11.9 mm", False)),
+         "x = 1.cos th1 - 1.cos(th1 + th2) exactly as ch. 4.2 prints x_2 (thesis line 208; '1.' "
+         "reads as the C constant 1.0); the dynamics keep 10.4 and 11.9 mm", False)),
 }
 
 #: properties evaluated per row from trajectories (not in the grid)
@@ -575,12 +576,48 @@ def search(budget: int = DEFAULT_BUDGET) -> dict:
     return {"ranked": scores, "searched": len(hyps), "max_changed": k}
 
 
-def neighbourhood(best: Hypothesis) -> dict:
+def neighbourhood(best: Hypothesis, rows=None) -> dict:
     """For each property, ``best`` with each of its options: how sharply the data pick the value."""
     out = {}
     for prop, options in PROPERTIES.items():
-        out[prop] = [score(best.with_(**{prop: o.value})) | {"value": o.label, "chosen": o.value == best.values[prop]}
-                     for o in options]
+        out[prop] = [score(best.with_(**{prop: o.value}), rows)
+                     | {"value": o.label, "chosen": o.value == best.values[prop]} for o in options]
+    return out
+
+
+def split_halves(rows=None) -> tuple[tuple[ThesisRow, ...], tuple[ThesisRow, ...]]:
+    """The published rows in two halves: alternate rows of each table (deterministic)."""
+    rows = published_rows() if rows is None else tuple(rows)
+    a, b, seen = [], [], {}
+    for r in rows:
+        k = seen.get(r.table, 0)
+        (a if k % 2 == 0 else b).append(r)
+        seen[r.table] = k + 1
+    return tuple(a), tuple(b)
+
+
+def split_half_check(best: Hypothesis) -> list[dict]:
+    """Each property of ``best`` chosen again on each half of the rows alone (:func:`split_halves`).
+
+    For every property, the options are scored with all other properties as in ``best`` on the
+    first and on the second half; an identified property is picked by both halves, each without
+    seeing the other's rows. Returns one dict per property: ``prop, chosen, half_a, half_b`` (labels)
+    and the matched cells of the chosen and runner-up options on each half.
+    """
+    halves = split_halves()
+    out = []
+    for prop in PROPERTIES:
+        entry = {"prop": prop, "chosen": best.option(prop).label}
+        for name, rows in zip(("half_a", "half_b"), halves):
+            scored = neighbourhood(best, rows)[prop]
+            top = min(scored, key=_rank_key)
+            chosen = next(e for e in scored if e["chosen"])
+            others = [e for e in scored if e is not chosen]
+            entry[name] = top["value"]
+            entry[name + "_matches"] = chosen["matches"]
+            entry[name + "_runner_up"] = max((e["matches"] for e in others), default=None)
+            entry[name + "_cells"] = chosen["cells"]
+        out.append(entry)
     return out
 
 
@@ -766,6 +803,17 @@ def render_markdown(result: dict) -> str:
                      f"{_cell(e, '7.1', 'time_ms')} | {_cell(e, '7.1', 'xtravel_mm')} | "
                      f"{_cell(e, '7.1', 'ytravel_mm')} | {e['median_rel_x_pct']:.2f} % |")
         L.append("")
+    L += ["### Split-half check", "",
+          "Each property chosen again on half of the published rows alone (alternate rows of each table; all "
+          "other properties as in the best hypothesis): an identified property is picked by both halves, each "
+          "without the other's rows. Cells: matched with the chosen option / best alternative / published.", "",
+          "| property | chosen (all rows) | half A picks | half A cells | half B picks | half B cells |",
+          "|---|---|---|---|---|---|"]
+    for e in result["split_half"]:
+        L.append(f"| {e['prop']} | {e['chosen']} | {e['half_a']} | {e['half_a_matches']} / "
+                 f"{e['half_a_runner_up']} / {e['half_a_cells']} | {e['half_b']} | {e['half_b_matches']} / "
+                 f"{e['half_b_runner_up']} / {e['half_b_cells']} |")
+    L.append("")
     L += _fit_sections(result)
     L += ["## The issue's bar", ""]
     for k, v in result["bar"].items():
@@ -853,6 +901,15 @@ def _findings(result: dict) -> list[str]:
                            f"({' '.join(f'{v:g}' for v in pub)}); the best hypothesis gives "
                            f"{' '.join(f'{v:.3f}' for v in got)}: the pattern of rises and falls is "
                            + ("reproduced." if same else "not reproduced."))
+    if "split_half" in result:
+        sh = result["split_half"]
+        both = [e["prop"] for e in sh if e["half_a"] == e["half_b"] == e["chosen"]]
+        tied = [e["prop"] for e in sh if e["prop"] in both and any(
+            e[h + "_matches"] == e[h + "_runner_up"] for h in ("half_a", "half_b"))]
+        other = [f"{e['prop']} (A: {e['half_a']}, B: {e['half_b']})" for e in sh if e["prop"] not in both]
+        out.append(f"Split halves: {len(both)} of {len(sh)} properties are picked by each half of the rows on its own"
+                   + (f" ({', '.join(tied)} only by the tie-break toward the text)" if tied else "")
+                   + (f"; not by both: {', '.join(other)}" if other else "") + ".")
     if "output_length" in result:
         fx = result["output_length"]["fit"]["x"]
         z = abs(fx["L_mm"] - 10.0) / fx["se_mm"] if fx["se_mm"] > 0 else math.inf
@@ -962,6 +1019,7 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "neighbourhood": nb, "text_score": text_score, "text_rank": text_names.index("text") + 1,
         "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp), "best_hyp": best_hyp,
     }
+    result["split_half"] = split_half_check(best_hyp)
     result["output_length"] = output_length_profile(best_hyp)
     result["theta2_limit"] = theta2_limit_profile(best_hyp)
     result["findings"] = _findings(result)
