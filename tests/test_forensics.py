@@ -315,3 +315,44 @@ def test_each_half_of_the_rows_picks_the_same_program():
         e = checked[prop]
         assert e["half_a"] == e["half_b"] == e["chosen"], e
         assert e["half_a_matches"] > e["half_a_runner_up"] and e["half_b_matches"] > e["half_b_runner_up"], e
+
+
+# -- any case under a named hypothesis -------------------------------------------------------
+def test_hypothesis_names_parse_back():
+    for h in [F.BASELINE, BEST] + F.grid(40)[0]:
+        assert F.Hypothesis.parse(h.name) == h
+    for bad, needle in [("", "empty"), ("stop", "prop=label"), ("colour=red", "prop=label"),
+                        ("stop=late", "allowed: located")]:
+        with pytest.raises(InputError, match=needle):
+            F.Hypothesis.parse(bad)
+
+
+def test_case_runs_like_the_table_row(capsys):
+    assert F.main(["--hypothesis", BEST.name, "--case", "two-link,6,8,1450", "--case", "three-link,6,8,1400,20"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    rows = [r for r in load_rows("6.1") if r.set == 1 and r.T2 == 1450] + \
+        [r for r in load_rows("7.3") if r.t_f == 20]
+    ref = F.evaluate(BEST, rows)
+    for g, r, e in zip(got, rows, ref):
+        assert (g["model"], g["x_mm"], g["y_mm"], g["T2"], g["t_f"]) == (r.model, r.x_mm, r.y_mm, r.T2, r.t_f)
+        for c in F.COLUMNS:
+            assert g[c] == pytest.approx(e[c], abs=1e-6)
+        assert g["hypothesis"] == BEST.name
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--case", "two-link,6,8,1450"], "go together"),
+    (["--hypothesis", "text"], "go together"),
+    (["--hypothesis", "text", "--case", "two-link,6,8"], "MODEL,X_MM,Y_MM,T2"),
+    (["--hypothesis", "text", "--case", "two-link,6,8,1450,10"], "no friction joint"),
+    (["--hypothesis", "text", "--case", "three-link,6,8,1400,-1"], "t_f = -1 must be >= 0"),
+    (["--hypothesis", "text", "--case", "two-link,40,8,1450"], "out of reach"),
+    (["--hypothesis", "text", "--case", "two-link,nan,8,1450"], "x_mm = nan"),
+    (["--hypothesis", "stop=late", "--case", "two-link,6,8,1450"], "not an option"),
+])
+def test_bad_case_or_hypothesis_is_one_line_exit_2(argv, needle, capsys):
+    from beetleleg_gen.cli import run_cli
+
+    assert run_cli("beetleleg_gen.forensics", F.main, argv) == 2
+    cap = capsys.readouterr()
+    assert cap.err.count("\n") == 1 and needle in cap.err and not cap.out

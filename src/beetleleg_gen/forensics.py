@@ -35,7 +35,10 @@ through ``Model.params(overrides)`` (a copy) and stops through
 everywhere else.
 
 ``python -m beetleleg_gen.forensics [--out DIR] [--budget N]`` writes
-``DIR/forensics.md`` and ``DIR/forensics.json`` (default ``out/forensics``).
+``DIR/forensics.md`` and ``DIR/forensics.json`` (default ``out/forensics``);
+``--hypothesis NAME --case MODEL,X_MM,Y_MM,T2[,T_F]`` (repeatable) prints what
+that hypothesis gives for any case, as JSON, without the search (``NAME`` as
+the report prints it, ``text``, or ``best``).
 
 Examples
 --------
@@ -238,6 +241,34 @@ class Hypothesis:
                 raise InputError(f"{k} = {x!r} is not a listed option")
             v[k] = x
         return Hypothesis(tuple((p, v[p]) for p in PROPERTIES))
+
+    @staticmethod
+    def parse(text: str) -> "Hypothesis":
+        """The hypothesis named ``text`` as the report prints it (``"text"`` or ``prop=label`` pairs).
+
+        Examples
+        --------
+        >>> Hypothesis.parse("femur_g=0.02 stop=grid_after") == BASELINE.with_(femur_g=0.02, stop="grid_after")
+        True
+        >>> Hypothesis.parse("text") == BASELINE
+        True
+        """
+        words = text.split()
+        if words == ["text"]:
+            return BASELINE
+        if not words:
+            raise InputError("hypothesis '' is empty; give 'text' or prop=label pairs as the report names them")
+        changes = {}
+        for w in words:
+            prop, sep, label = w.partition("=")
+            if not sep or prop not in PROPERTIES:
+                raise InputError(f"hypothesis term {w!r} must be prop=label with prop one of: {', '.join(PROPERTIES)}")
+            opt = next((o for o in PROPERTIES[prop] if o.label == label), None)
+            if opt is None:
+                raise InputError(f"{prop}={label!r} is not an option; allowed: "
+                                 + ", ".join(o.label for o in PROPERTIES[prop]))
+            changes[prop] = opt.value
+        return BASELINE.with_(**changes)
 
     def model_name(self, base: str) -> str:
         return self.values["three_link_model"] if base == "three-link" else base
@@ -1033,15 +1064,69 @@ def json_result(result: dict, top: int = 50) -> dict:
     return _round(keep)
 
 
+def parse_case(text: str) -> ThesisRow:
+    """``two-link,6,8,1450`` or ``three-link,6,8,1400,40`` (model, x mm, y mm, T2 and t_f in dyne*cm)."""
+    from beetleleg_gen.kernels import check_finite
+
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or parts[0] not in ("two-link", "three-link") or len(parts) not in (4, 5):
+        raise InputError(f"--case {text!r} must be MODEL,X_MM,Y_MM,T2[,T_F] with MODEL two-link or three-link")
+    model = parts[0]
+    if model == "two-link" and len(parts) == 5:
+        raise InputError(f"--case {text!r}: the two-link model has no friction joint (give no T_F)")
+    try:
+        vals = [float(v) for v in parts[1:]]
+    except ValueError:
+        raise InputError(f"--case {text!r}: X_MM, Y_MM, T2 and T_F must be numbers") from None
+    x, y, T2 = (check_finite(n, v) for n, v in zip(("x_mm", "y_mm", "T2"), vals[:3]))
+    tf = None
+    if model == "three-link":
+        tf = check_finite("t_f", vals[3], nonnegative=True, allow_inf=True) if len(vals) == 4 else \
+            get_model("three-link").friction_default
+    return ThesisRow(table="case", set=0, model=model, x_mm=x, y_mm=y, T2=T2, t_f=tf, time_ms=None,
+                     xtravel_mm=None, ytravel_mm=None, withheld=False, doubtful=False, line=0, note=None)
+
+
+def run_cases(hyp: Hypothesis, cases) -> list[dict]:
+    """``hyp`` on ad-hoc cases (:func:`parse_case` rows): one dict per case, in order.
+
+    Raises
+    ------
+    InputError
+        For a case whose body position has no starting pose.
+    """
+    cases = list(cases)
+    for r in cases:                      # a clear error for a position out of reach, before any run
+        m = get_model(hyp.model_name(r.model))
+        m.initial_angles(r.x_mm, r.y_mm, m.params(hyp.run_options(r.model)["params"]))
+    res = evaluate(hyp, cases)
+    return [{"model": r.model, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f, "hypothesis": hyp.name,
+             **{c: _round(g[c]) for c in COLUMNS}} for r, g in zip(cases, res)]
+
+
 def main(argv=None) -> int:
     """Command-line entry point."""
     parser = ArgumentParser(prog="beetleleg_gen.forensics", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="out/forensics", help="output folder (default out/forensics)")
     parser.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
                         help=f"most hypotheses searched (default {DEFAULT_BUDGET})")
+    parser.add_argument("--case", action="append", default=[], metavar="MODEL,X_MM,Y_MM,T2[,T_F]",
+                        help="run this case under --hypothesis and print JSON instead of searching "
+                             "(e.g. three-link,8,8,1500,40); repeatable")
+    parser.add_argument("--hypothesis", metavar="NAME",
+                        help="for --case: a hypothesis as the report names it (quoted), 'text', or 'best' "
+                             "(run the search first)")
     args = parser.parse_args(argv)
     if args.budget < 1:
         raise InputError(f"--budget = {args.budget} must be >= 1")
+    if args.case or args.hypothesis is not None:
+        if not args.case or args.hypothesis is None:
+            raise InputError("--case and --hypothesis go together: give both, e.g. --hypothesis best "
+                             "--case two-link,6,8,1450")
+        cases = [parse_case(c) for c in args.case]
+        hyp = run(args.budget)["best_hyp"] if args.hypothesis.strip() == "best" else Hypothesis.parse(args.hypothesis)
+        print(json_text(run_cases(hyp, cases)), end="")
+        return 0
     t0 = time.perf_counter()
     folder = OutputFolder(args.out)
     with folder:
