@@ -42,35 +42,28 @@ def test_trajectory_csv_is_written(tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name != "traj.csv"]   # no temp file left behind
 
 
+_RUN = ["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400"]
+
+
 @pytest.mark.parametrize("args,needle", [
     (["--model", "two-link", "--x-mm", "30", "--y-mm", "8", "--torque", "1400"], "out of reach"),
     (["--model", "two-link", "--x-mm", "nan", "--y-mm", "8", "--torque", "1400"], "x_mm = nan"),
     (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "inf"], "torque = inf"),
     (["--model", "four-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400"], "invalid choice: 'four-link'"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "l1_cm=-1"],
-     "l1_cm = -1 must be > 0"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "m2_g=0"],
-     "m2_g = 0 must be > 0"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--param", "colour=1"],
-     "unknown parameter 'colour'"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--step-ms", "0"],
-     "step_ms = 0 must be > 0"),
+    ([*_RUN, "--param", "l1_cm=-1"], "l1_cm = -1 must be > 0"),
+    ([*_RUN, "--param", "m2_g=0"], "m2_g = 0 must be > 0"),
+    ([*_RUN, "--param", "colour=1"], "unknown parameter 'colour'"),
+    ([*_RUN, "--step-ms", "0"], "step_ms = 0 must be > 0"),
     (["--model", "three-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--friction", "-5"],
      "friction = -5 must be >= 0"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--friction", "10"],
-     "has none"),
+    ([*_RUN, "--friction", "10"], "has none"),
     (["--model", "two-link", "--x-mm", "6", "--y-mm", "-8", "--torque", "1400"], "y_mm"),
     (["--model", "two-link", "--x-mm", "6", "--y-mm", "8"], "--torque"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta9=0:90"],
-     "unknown coordinate 'theta9'"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=150:100"],
-     "low limit must be below"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=150"],
-     "NAME=LOW:HIGH"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=:nan"],
-     "NaN is not allowed"),
-    (["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--limit", "theta2=:wide"],
-     "'wide' is not a number"),
+    ([*_RUN, "--limit", "theta9=0:90"], "unknown coordinate 'theta9'"),
+    ([*_RUN, "--limit", "theta2=150:100"], "low limit must be below"),
+    ([*_RUN, "--limit", "theta2=150"], "NAME=LOW:HIGH"),
+    ([*_RUN, "--limit", "theta2=:nan"], "NaN is not allowed"),
+    ([*_RUN, "--limit", "theta2=:wide"], "'wide' is not a number"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, needle, tmp_path):
     r = run_cli(*SIM, *args, "--trajectory", str(tmp_path / "t.csv"))
