@@ -70,6 +70,14 @@ def test_joint_limit_overrides_act_alike_in_batch_and_single_runs(event_mode):
     assert get_model("two-link").module.STOPS[3] == pytest.approx(math.radians(140.0))   # the module is untouched
 
 
+def test_a_start_outside_overridden_limits_is_reported_as_such():
+    lim = {"theta2": (60.0, None)}                       # (6, 8) mm starts at theta2 = 52.8 deg
+    res = run_batch("two-link", [6.0, 10.0], [8.0, 10.0], [1450.0, 1350.0], limits_deg=lim)
+    assert res.start_status == ("theta2_limit", "ok") and math.isnan(res.time_ms[0])
+    with pytest.raises(InputError, match="outside its limits \\[60, 140\\] deg"):
+        simulate("two-link", 6.0, 8.0, 1450.0, limits_deg=lim)
+
+
 @pytest.mark.parametrize("lim, needle", [
     ({"knee": (40, 150)}, "unknown coordinate 'knee'"), ({"theta2": (150, 40)}, "low limit must be below"),
     ({"theta2": 150}, "must be a pair"), ({"theta2": (None, math.nan)}, "NaN is not allowed"),

@@ -167,7 +167,7 @@ def broadcast_cases(model: Model, mode: str, t_f, **named):
     return list(arrays[:k]), tfs
 
 
-def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None):
+def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, stops: np.ndarray | None = None):
     """Rest states for many body positions, with a status per position instead of errors.
 
     Parameters
@@ -177,6 +177,8 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None):
         Body centre of mass relative to the foot, mm (same length).
     params : dict, optional
         Parameter overrides by name (cgs), as for :func:`~beetleleg_gen.simulate.simulate`.
+    stops : numpy.ndarray, optional
+        The limits a start must lie inside (a ``Model.stop_settings`` array); default the spec's.
 
     Returns
     -------
@@ -197,7 +199,8 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None):
     y0s = np.empty((n, mod.N_STATE))
     codes = np.empty(n, dtype=np.int64)
     if n:
-        mod.initial_states(xs / 10.0, ys / 10.0, np.tile(p, (n, 1)), mod.STOPS, y0s, codes)
+        mod.initial_states(xs / 10.0, ys / 10.0, np.tile(p, (n, 1)), mod.STOPS if stops is None else stops,
+                           y0s, codes)
     return y0s, tuple(mod.INIT_STATUS[c] for c in codes)
 
 
@@ -312,7 +315,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     n = len(xs)
     p = m.params(params)
     stops = m.stop_settings(event_mode, limits_deg)
-    y0s, status = initial_states(m, xs, ys, params)
+    y0s, status = initial_states(m, xs, ys, params, stops)
     ok = np.array([s == "ok" for s in status], dtype=bool)
     idx = np.flatnonzero(ok)
     taus = np.zeros((len(idx), m.n))

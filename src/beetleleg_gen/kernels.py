@@ -133,8 +133,11 @@ class Model:
             tau[j] = check_finite("torque", v)
         return tau
 
-    def initial_angles(self, x_mm: float, y_mm: float, params: np.ndarray | None = None) -> np.ndarray:
+    def initial_angles(self, x_mm: float, y_mm: float, params: np.ndarray | None = None,
+                       stops: np.ndarray | None = None) -> np.ndarray:
         """Joint angles (rad) with the body at (x_mm, y_mm) from the foot (thesis A.1/A.2).
+
+        The start is checked against ``stops`` (a :meth:`stop_settings` array; default the spec's limits).
 
         Raises
         ------
@@ -153,7 +156,7 @@ class Model:
             raise InputError(
                 f"body position ({x:g}, {y:g}) mm is out of reach of the {self.name} leg: the foot-hip "
                 f"distance is {d:.3g} mm, allowed [{abs(l1 - l2):.3g}, {l1 + l2:.3g}] mm")
-        stops = self.module.STOPS
+        stops = self.module.STOPS if stops is None else stops
         for i in range(self.n):
             lo, hi = stops[2 * i], stops[2 * i + 1]
             if not lo < q[i] < hi:
@@ -168,9 +171,10 @@ class Model:
         """:meth:`initial_angles` in degrees, as a list."""
         return [math.degrees(a) for a in self.initial_angles(x_mm, y_mm)]
 
-    def initial_state(self, x_mm: float, y_mm: float, params: np.ndarray | None = None) -> np.ndarray:
-        """State at rest with the body at (x_mm, y_mm): ``[q, 0]``."""
-        return np.concatenate([self.initial_angles(x_mm, y_mm, params), np.zeros(self.n)])
+    def initial_state(self, x_mm: float, y_mm: float, params: np.ndarray | None = None,
+                      stops: np.ndarray | None = None) -> np.ndarray:
+        """State at rest with the body at (x_mm, y_mm): ``[q, 0]`` (``stops``: as :meth:`initial_angles`)."""
+        return np.concatenate([self.initial_angles(x_mm, y_mm, params, stops), np.zeros(self.n)])
 
     def run_mode(self, frictionless: bool) -> str:
         """``locked`` for a model with a friction joint (unless frictionless), else ``free``."""

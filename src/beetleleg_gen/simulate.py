@@ -97,7 +97,8 @@ class RunResult:
 
 def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=None,
                       frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
-                      t_max_ms: float = DEFAULT_T_MAX_MS, params: dict | None = None):
+                      t_max_ms: float = DEFAULT_T_MAX_MS, params: dict | None = None,
+                      stops: np.ndarray | None = None):
     """Validate a run's inputs and turn them into the run kernel's arguments.
 
     Returns
@@ -126,7 +127,7 @@ def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=N
         if friction is not None and frictionless:
             raise InputError("give either friction or frictionless, not both")
         t_f = math.inf
-    y0 = model.initial_state(x_mm, y_mm, p)
+    y0 = model.initial_state(x_mm, y_mm, p, stops)
     return mode, y0, p, tau, t_f, h / 1000.0, t_max / 1000.0
 
 
@@ -175,10 +176,10 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         Bad input: out-of-reach position, NaN, a non-positive step, ...
     """
     m = model if isinstance(model, Model) else get_model(model)
-    mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
-        m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params)
-    run = m.kernel(f"run_{mode}")
     stops = m.stop_settings(event_mode, limits_deg)
+    mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
+        m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params, stops)
+    run = m.kernel(f"run_{mode}")
     ncol = len(m.module.TRAJ_COLUMNS)
     y_end = np.empty(2 * m.n)
     out = np.empty(len(m.module.OUT_FIELDS))
