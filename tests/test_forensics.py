@@ -63,8 +63,13 @@ def test_every_option_is_documented_and_maps_onto_run_options():
         assert len({o.value for o in options}) == len(options), prop
         for o in options:
             assert o.rationale and o.label and o.prop == prop
-            h = F.BASELINE.with_(**{prop: o.value})
-            assert h.name == ("text" if o.text else f"{prop}={o.label}")
+            if prop in F.RECORD_ONLY:       # acts only with recorded outputs: idle (and unnamed) without them
+                assert F.BASELINE.with_(**{prop: o.value}).name == "text"
+                h = F.BASELINE.with_(record_ms=1.0, **{prop: o.value})
+                assert h.name == ("record_ms=1" if o.text else f"record_ms=1 {prop}={o.label}")
+            else:
+                h = F.BASELINE.with_(**{prop: o.value})
+                assert h.name == ("text" if o.text else f"{prop}={o.label}")
             for base in ("two-link", "three-link"):
                 opts = h.run_options(base)
                 get_model(h.model_name(base)).params(opts["params"])      # valid parameter names
@@ -189,7 +194,9 @@ def test_cli_unparsable_and_bad_out(tmp_path, capsys):
     blocker.write_text("x")
     from beetleleg_gen.cli import run_cli
 
+    capsys.readouterr()
     assert run_cli("beetleleg_gen.forensics", F.main, ["--out", str(blocker), "--budget", "1"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
 
 
 # -- the two-link output options (Table 6.1) ---------------------------------------------------
@@ -318,11 +325,38 @@ def test_each_half_of_the_rows_picks_the_same_program():
 
 
 # -- any case under a named hypothesis -------------------------------------------------------
+def test_best_is_a_local_optimum_of_every_property():
+    # the search's best (as the report names it): no single property changed ranks higher
+    nb = F.neighbourhood(BEST)
+    for prop, entries in nb.items():
+        top = min(entries, key=F._rank_key)
+        assert top["chosen"], (prop, top["value"])
+
+
+def test_records_never_take_a_row_off_the_step_grid():
+    from beetleleg_gen.simulate import simulate
+
+    for mode in ("located", "grid_before", "grid_after"):
+        r = simulate("two-link", 6, 8, 1450, trajectory=True, event_mode=mode)
+        t_ms = r.trajectory[:, 0] * 1e3
+        for stop in ("before", "at"):
+            i = F.record_index(len(t_ms), 10, stop, mode)
+            assert abs(t_ms[i] - round(t_ms[i])) < 1e-9 and i % 10 == 0          # a 1 ms record
+            assert t_ms[i] <= r.time_ms and r.time_ms - t_ms[i] < 1.0 + 1e-9
+            if mode != "grid_after" or stop == "at":
+                assert F.record_index(len(t_ms), 10, stop, mode) == max(
+                    k for k in range(0, len(t_ms), 10) if abs(t_ms[k] - k * 0.1) < 1e-9)
+    assert F._every(1.0, 0.1) == 10 and F._every(None, 0.1) is None
+    with pytest.raises(InputError, match="whole number of steps"):
+        F._every(0.5, 0.2)
+
+
 def test_hypothesis_names_parse_back():
     for h in [F.BASELINE, BEST] + F.grid(40)[0]:
         assert F.Hypothesis.parse(h.name) == h
     for bad, needle in [("", "empty"), ("stop", "prop=label"), ("colour=red", "prop=label"),
-                        ("stop=late", "allowed: located")]:
+                        ("stop=late", "allowed: located"), ("stop=grid_after stop=located", "twice"),
+                        ("record_stop=at", "give record_ms too"), ("step_ms=0.2 record_ms=0.5", "whole number")]:
         with pytest.raises(InputError, match=needle):
             F.Hypothesis.parse(bad)
 

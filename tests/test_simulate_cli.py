@@ -21,6 +21,11 @@ def test_json_output_has_the_table_quantities():
     assert d["stop_reason"] == "theta2_max"
 
 
+def test_repeated_limit_merges_the_sides_given():
+    r = run_cli(*SIM, *_RUN, "--limit", "theta2=53:", "--limit", "theta2=:160")
+    assert r.returncode == 2 and "outside its limits [53, 160] deg" in r.stderr
+
+
 def test_limit_moves_the_knee_stop():
     base = ("--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1450", "--json")
     a = json.loads(run_cli(*SIM, *base).stdout)

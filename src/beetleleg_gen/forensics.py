@@ -125,7 +125,7 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
     "deg_to_rad": _opts(
         "deg_to_rad",
         (math.pi / 180.0, "pi/180", "the joint limits of ch. 6 (0-180 deg, 40-140 deg) converted exactly", True),
-        (3.14 / 180.0, "3.14/180", "pi written as 3.14 in the degree-to-radian factor: 140 deg acts as 139.91 deg",
+        (3.14 / 180.0, "3.14/180", "pi written as 3.14 in the degree-to-radian factor: 140 deg acts as 139.93 deg",
          False),
         (0.01745, "0.01745", "pi/180 = 0.0174533 written to four significant figures: 140 deg acts as 139.97 deg",
          False),
@@ -152,7 +152,7 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
         ("hip", "hip", "travel of the coxa (end of link 2) instead; same as body for the two-link model", False)),
     "record_ms": _opts(
         "record_ms",
-        (None, "every step", "outputs taken from the final state", True),
+        (None, "every_step", "outputs taken from the final state", True),
         (0.5, "0.5", "outputs recorded every 0.5 ms; travel from the last record before the stop, time from the "
          "step count", False),
         (1.0, "1", "outputs recorded every 1 ms (same rule)", False),
@@ -172,18 +172,22 @@ PROPERTIES: dict[str, tuple[Option, ...]] = {
         "two_link_output",
         ("state", "state", "ch. 2.3, 4.2: xtravel/ytravel of the body from the integrated angles (two-link rows)", True),
         ("y_l1", "y_l1", "two-link rows: the body's y written with l1 for both links, y = l1 sin th1 - l1 "
-         "sin(th1 + th2); ch. 4.2 (thesis line 208) prints x_2 = 'l.cos th1 - l.cos(th1 + th2)' with one length "
-         "symbol for both links", False),
+         "sin(th1 + th2): ch. 4.2's printed x_2 (thesis line 208) has one length symbol for both links; read "
+         "as l1 and carried over to y", False),
         ("vsum", "vsum", "two-link rows: travel = sum of the body's linear velocity (A.5; ch. 6: 'the "
          "program calculates the linear velocity of the center of mass') at each recorded output times the "
          "record interval (Euler, left rule, up to the last record); the three-link rows of Table 7.1 are matched by "
          "recorded positions instead (record_ms), so this reads the two-link run's output differently", False),
         ("vsum_y_l1", "vsum_y_l1", "two-link rows: the velocity sum, with l1 for both links in the "
          "y velocity (the single-length slip of ch. 4.2's printed x_2, thesis line 208)", False),
-        ("unit", "unit", "two-link rows: the body's x and y written with 1 cm for both link lengths, "
+        ("unit", "unit", "two-link rows: the body's x written with 1 cm for both link lengths, "
          "x = 1.cos th1 - 1.cos(th1 + th2) exactly as ch. 4.2 prints x_2 (thesis line 208; '1.' "
-         "reads as the C constant 1.0); the dynamics keep 10.4 and 11.9 mm", False)),
+         "reads as the C constant 1.0), and y likewise (printed with l_1, l_2 on line 210); the dynamics "
+         "keep 10.4 and 11.9 mm", False)),
 }
+
+#: properties that act only when outputs are recorded (``record_ms`` set)
+RECORD_ONLY = ("record_stop", "time_from")
 
 #: properties evaluated per row from trajectories (not in the grid)
 TRAJECTORY_PROPERTIES = ("record_ms", "record_stop", "time_from", "two_link_output")
@@ -219,8 +223,22 @@ class Hypothesis:
 
     @property
     def changed(self) -> list[Option]:
-        """The options that differ from the text, in :data:`PROPERTIES` order."""
-        return [self.option(p) for p in PROPERTIES if not self.option(p).text]
+        """The options that differ from the text and act, in :data:`PROPERTIES` order.
+
+        ``record_stop`` and ``time_from`` act only with ``record_ms``; without it they are left out
+        (so that a name says what a hypothesis does).
+        """
+        idle = RECORD_ONLY if self.values["record_ms"] is None else ()
+        return [self.option(p) for p in PROPERTIES if not self.option(p).text and p not in idle]
+
+    def problem(self) -> str | None:
+        """Why no program could be this hypothesis (outputs every ``record_ms`` must be whole steps), or None."""
+        v = self.values
+        if v["record_ms"] is not None:
+            k = v["record_ms"] / v["step_ms"]
+            if abs(k - round(k)) > 1e-9:
+                return f"record_ms = {v['record_ms']:g} is not a whole number of steps of {v['step_ms']:g} ms"
+        return None
 
     @property
     def name(self) -> str:
@@ -263,12 +281,20 @@ class Hypothesis:
             prop, sep, label = w.partition("=")
             if not sep or prop not in PROPERTIES:
                 raise InputError(f"hypothesis term {w!r} must be prop=label with prop one of: {', '.join(PROPERTIES)}")
+            if prop in changes:
+                raise InputError(f"hypothesis names {prop} twice; give each property once")
             opt = next((o for o in PROPERTIES[prop] if o.label == label), None)
             if opt is None:
                 raise InputError(f"{prop}={label!r} is not an option; allowed: "
                                  + ", ".join(o.label for o in PROPERTIES[prop]))
             changes[prop] = opt.value
-        return BASELINE.with_(**changes)
+        hyp = BASELINE.with_(**changes)
+        idle = [p for p in RECORD_ONLY if p in changes and not hyp.option(p).text and hyp.values["record_ms"] is None]
+        if idle:
+            raise InputError(f"{idle[0]} acts only when outputs are recorded: give record_ms too")
+        if hyp.problem():
+            raise InputError(hyp.problem())
+        return hyp
 
     def model_name(self, base: str) -> str:
         return self.values["three_link_model"] if base == "three-link" else base
@@ -393,12 +419,17 @@ def _trajectory(model: str, row: ThesisRow, params: tuple, step_ms: float, event
     return r.time_ms, traj, m.module.TRAJ_COLUMNS
 
 
-def record_index(n_rows: int, every: int | None, record_stop: str = "before") -> int:
-    """Index of the last written output row of a trajectory of ``n_rows`` rows (0: start, last: stop).
+def record_index(n_rows: int, every: int | None, record_stop: str = "before",
+                 event_mode: str = "grid_after") -> int:
+    """Index of the last written output row of a trajectory of ``n_rows`` rows.
 
-    Outputs are written every ``every`` steps from the start (``None``: the final state is the
-    output). ``record_stop="before"``: the stopping row is never written, the last record is the last
-    multiple of ``every`` strictly before it; ``"at"``: it is written when it is a multiple.
+    The trajectory has row 0 at the start and one row per step; its last row depends on
+    ``event_mode``: ``grid_after`` -- the stopping step (the first past a limit); ``grid_before`` --
+    the last step inside the limits (a written step like any other; the stopping step never
+    happens); ``located`` -- the stop located inside the last step (off the step grid, so never
+    a record). Outputs are written every ``every`` steps from the start (``None``: the final state
+    is the output). ``record_stop`` says whether a stopping step (``grid_after``) that falls on a
+    record is written (``"at"``) or not (``"before"``).
 
     Examples
     --------
@@ -406,17 +437,29 @@ def record_index(n_rows: int, every: int | None, record_stop: str = "before") ->
     (520, 530, 530)
     >>> record_index(530, 10), record_index(530, 10, "at")
     (520, 520)
+    >>> record_index(531, 10, "before", "grid_before"), record_index(531, 10, "at", "located")
+    (530, 520)
     """
     last = n_rows - 1
-    if every is None or last <= 0:
-        return max(last, 0)
     if record_stop not in ("before", "at"):
         raise InputError(f"record_stop = {record_stop!r}; allowed: before, at")
-    return (last // every) * every if record_stop == "at" else ((last - 1) // every) * every
+    if event_mode not in ("located", "grid_before", "grid_after"):
+        raise InputError(f"event mode {event_mode!r}; allowed: located, grid_before, grid_after")
+    if every is None or last <= 0:
+        return max(last, 0)
+    if event_mode == "located" or (event_mode == "grid_after" and record_stop == "before"):
+        return ((last - 1) // every) * every
+    return (last // every) * every
 
 
 def _every(record_ms, step_ms: float) -> int | None:
-    return None if record_ms is None else max(1, int(round(record_ms / step_ms)))
+    """Steps between records; ``record_ms`` must be a whole number of steps."""
+    if record_ms is None:
+        return None
+    k = record_ms / step_ms
+    if k < 1 - 1e-9 or abs(k - round(k)) > 1e-9:
+        raise InputError(f"record_ms = {record_ms:g} is not a whole number of steps of {step_ms:g} ms")
+    return int(round(k))
 
 
 def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: str, time_from: str = "steps",
@@ -424,7 +467,7 @@ def _recorded(model: str, row: ThesisRow, opts: dict, record_ms: float, point: s
     t_ms, traj, cols = _trajectory(model, row, tuple(sorted(opts["params"].items())), float(opts["step_ms"]),
                                    opts["event_mode"], _limits_key(opts.get("limits_deg")))
     m = get_model(model)
-    last = record_index(len(traj), _every(record_ms, opts["step_ms"]), record_stop)
+    last = record_index(len(traj), _every(record_ms, opts["step_ms"]), record_stop, opts["event_mode"])
     if point == "hip":
         p = m.params(opts["params"])
         ang = traj[:, [cols.index("theta1"), cols.index("theta2")]]
@@ -472,7 +515,7 @@ def _two_link_output(model: str, row: ThesisRow, params: tuple, step_ms: float, 
     l1, l2 = p[0], p[1]
     th1, th2 = traj[:, cols.index("theta1")], traj[:, cols.index("theta2")]
     n = _every(record_ms, step_ms)
-    last = record_index(len(traj), n, record_stop)
+    last = record_index(len(traj), n, record_stop, event_mode)
     if output in ("state", "y_l1", "unit"):
         x, y = two_link_positions(th1, th2, output, l1, l2)
         xt, yt = x[last] - x[0], y[last] - y[0]
@@ -611,8 +654,8 @@ def neighbourhood(best: Hypothesis, rows=None) -> dict:
     """For each property, ``best`` with each of its options: how sharply the data pick the value."""
     out = {}
     for prop, options in PROPERTIES.items():
-        out[prop] = [score(best.with_(**{prop: o.value}), rows)
-                     | {"value": o.label, "chosen": o.value == best.values[prop]} for o in options]
+        out[prop] = [score(h, rows) | {"value": o.label, "chosen": o.value == best.values[prop]}
+                     for o in options for h in [best.with_(**{prop: o.value})] if h.problem() is None]
     return out
 
 
@@ -683,7 +726,7 @@ def output_length_profile(hyp: Hypothesis, lengths_mm=None) -> dict:
     ax, ay, px, py, dx, dy = [], [], [], [], [], []
     for r in rows:
         _, traj, cols = _trajectory("two-link", r, key, float(opts["step_ms"]), opts["event_mode"], lim)
-        last = record_index(len(traj), n, hyp.values["record_stop"])
+        last = record_index(len(traj), n, hyp.values["record_stop"], opts["event_mode"])
         th1, th2 = traj[:, cols.index("theta1")], traj[:, cols.index("theta2")]
         a = lambda f, i: f(th1[i]) - f(th1[i] + th2[i])  # noqa: E731
         ax.append(a(np.cos, last) - a(np.cos, 0))
@@ -721,6 +764,8 @@ def theta2_limit_profile(hyp: Hypothesis, limits_deg=None) -> dict:
     """
     if limits_deg is None:
         limits_deg = [round(139.8 + 0.01 * k, 2) for k in range(81)]
+    if hyp.values["record_ms"] is not None and hyp.values["time_from"] != "steps":
+        raise InputError("theta2_limit_profile times runs by their step count: it needs time_from=steps")
     rows = _two_link_rows()
     opts = hyp.run_options("two-link")
     m = get_model("two-link")
@@ -736,12 +781,13 @@ def theta2_limit_profile(hyp: Hypothesis, limits_deg=None) -> dict:
     profile = [{"theta2_max_deg": float(v), "time_matches": matches(v)} for v in limits_deg]
     best = max(p["time_matches"] for p in profile)
     top = [p["theta2_max_deg"] for p in profile if p["time_matches"] == best]
+    at = [i for i, p in enumerate(profile) if p["time_matches"] == best]
     options = []
     for o in PROPERTIES["deg_to_rad"]:
         acting = math.degrees(140.0 * o.value)
         options.append({"deg_to_rad": o.label, "theta2_max_acting_deg": acting, "time_matches": matches(acting)})
     return {"profile": profile, "n": len(rows), "best_matches": best, "best_interval_deg": [min(top), max(top)],
-            "contiguous": len(top) == round((max(top) - min(top)) / 0.01) + 1, "options": options}
+            "contiguous": at == list(range(at[0], at[-1] + 1)), "options": options}
 
 
 def predictions(hyp: Hypothesis) -> list[dict]:
@@ -780,7 +826,8 @@ def _ranking_table(ranked: list[dict], top: int) -> list[str]:
             f"| {i} | `{s['name']}` | {s['matches']}/{s['cells']} | {_cell(s, '6.1', 'time_ms')} | "
             f"{_cell(s, '6.1', 'xtravel_mm')} | {_cell(s, '6.1', 'ytravel_mm')} | {_cell(s, '7.1', 'time_ms')} | "
             f"{_cell(s, '7.1', 'xtravel_mm')} | {_cell(s, '7.1', 'ytravel_mm')} | "
-            f"{'/'.join(_cell(s, '7.3', c) for c in COLUMNS)} | {x61['median_rel_pct']:.2f} / {w61:.2f} mm | "
+            f"{'/'.join(_cell(s, '7.3', c).split('/')[0] for c in COLUMNS)} of {_cell(s, '7.3', 'time_ms').split('/')[-1]} | "
+            f"{x61['median_rel_pct']:.2f} / {w61:.2f} mm | "
             f"{x71['median_rel_pct']:.2f} / {x71['worst_abs']:.3f} mm | {t['6.1']['time_ms']['worst_abs']:.3f} |")
     return lines
 
@@ -801,9 +848,9 @@ def render_markdown(result: dict) -> str:
          "(`record_ms`: outputs written every k ms; `record_stop`: whether the stopping step is written when it "
          "falls on a record; `time_from`; `two_link_output`: how the two-link program wrote the body's position, "
          "Table 6.1 only) need one trajectory per run: they are evaluated from `simulate(..., trajectory=True)` "
-         "rows, around the grid's best hypothesis (one property at a time, repeated until none helps) and, in "
-         "every combination, on the grid's top 10. The runs of the grid use the batch kernel; hip travel is "
-         "computed from the start and end angles.", "",
+         "rows, around the grid's best hypothesis (one property at a time, repeated until none helps), and "
+         "`record_ms` x `record_stop` x `two_link_output` in every combination on the grid's top 10. The runs "
+         "of the grid use the batch kernel; hip travel is computed from the start and end angles.", "",
          "## Ranking (top 10)", "",
          "Counts are matched cells / published cells; x columns: median relative error and worst absolute "
          "error of xtravel.", ""]
@@ -947,6 +994,11 @@ def _findings(result: dict) -> list[str]:
         out.append(f"Fitted as evidence (not used): the length Table 6.1's xtravel implies for both links is "
                    f"{fx['L_mm']:.3f} ± {fx['se_mm']:.3f} mm, {z:.1f} standard errors from the printed `1.` "
                    f"(10 mm) and {abs(fx['L_mm'] - 10.4) / fx['se_mm']:.0f} from the tibia's 10.4 mm.")
+        fy = result["output_length"]["fit"]["y"]
+        zy = abs(fy["L_mm"] - 10.0) / fy["se_mm"] if fy["se_mm"] > 0 else math.inf
+        out.append(f"Fitted as evidence (not used): from ytravel alone (small values, crossing zero) the length "
+                   f"is {fy['L_mm']:.2f} ± {fy['se_mm']:.2f} mm, {zy:.1f} standard errors from 10 mm: y's "
+                   f"evidence for `unit` is weaker than x's (the thesis prints y_2 with l_1, l_2).")
     if "theta2_limit" in result:
         tl = result["theta2_limit"]
         lo, hi = tl["best_interval_deg"]
@@ -989,7 +1041,8 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
              for r in PROPERTIES["record_ms"] for w in PROPERTIES["record_stop"]
              for o in PROPERTIES["two_link_output"]
              if not (r.value is None and (not w.text or o.text))
-             for h in [s["hypothesis"].with_(record_ms=r.value, record_stop=w.value, two_link_output=o.value)]]
+             for h in [s["hypothesis"].with_(record_ms=r.value, record_stop=w.value, two_link_output=o.value)]
+             if h.problem() is None]
     seen_names = {s["name"] for s in ranked}
     extra = [e for e in extra if e["name"] not in seen_names and not seen_names.add(e["name"])]
     ranked = sorted(ranked + extra, key=_rank_key)
@@ -1096,10 +1149,18 @@ def run_cases(hyp: Hypothesis, cases) -> list[dict]:
         For a case whose body position has no starting pose.
     """
     cases = list(cases)
-    for r in cases:                      # a clear error for a position out of reach, before any run
+    if hyp.problem():
+        raise InputError(hyp.problem())
+    for r in cases:                      # a clear error for a start with no pose, before any run
         m = get_model(hyp.model_name(r.model))
-        m.initial_angles(r.x_mm, r.y_mm, m.params(hyp.run_options(r.model)["params"]))
+        opts = hyp.run_options(r.model)
+        m.initial_angles(r.x_mm, r.y_mm, m.params(opts["params"]),
+                         m.stop_settings(opts["event_mode"], opts["limits_deg"]))
     res = evaluate(hyp, cases)
+    for r, g in zip(cases, res):
+        if not all(math.isfinite(g[c]) for c in COLUMNS):
+            raise InputError(f"case {r.model} ({r.x_mm:g}, {r.y_mm:g}) mm, T2 = {r.T2:g} gave no result under "
+                             f"{hyp.name}")
     return [{"model": r.model, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f, "hypothesis": hyp.name,
              **{c: _round(g[c]) for c in COLUMNS}} for r, g in zip(cases, res)]
 

@@ -218,7 +218,10 @@ class Model:
             for k, v in ((0, lo), (1, hi)):
                 if v is None:
                     continue
-                v = float(v)
+                try:
+                    v = float(v)
+                except (TypeError, ValueError):
+                    raise InputError(f"joint limit {name} = {pair!r}: {v!r} is not a number of degrees") from None
                 if math.isnan(v):
                     raise InputError(f"joint limit {name} = {pair!r}: NaN is not allowed (degrees or +-inf)")
                 stops[2 * i + k] = math.radians(v)

@@ -297,7 +297,10 @@ def build_parser() -> ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     params = dict(_parse_param(t) for t in args.param)
-    limits = dict(_parse_limit(t) for t in args.limit)
+    limits: dict = {}
+    for name, (lo, hi) in map(_parse_limit, args.limit):    # a repeated joint: later sides given win
+        old_lo, old_hi = limits.get(name, (None, None))
+        limits[name] = (old_lo if lo is None else lo, old_hi if hi is None else hi)
     r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
                  trajectory=bool(args.trajectory), params=params, event_mode=args.event,
