@@ -174,6 +174,13 @@ def test_cli_writes_deterministic_report(tmp_path, capsys):
     assert {p["table"] for p in data["predictions"]} == set(F.PREDICTED_TABLES)
     md = outs[0]["forensics.md"].decode()
     assert "## Ranking (top 10)" in md and "## Identification" in md and "withheld" in md
+    spread = data["prediction_spread"]
+    assert len(spread["rows"]) == sum(r.withheld for r in load_rows()) and spread["hypotheses"][0] == data["best"]["name"]
+    best = {(p["table"], p["set"], p["T2"], p["t_f"]): p for p in data["predictions"]}
+    for d in spread["rows"]:
+        p = best[(d["table"], d["set"], d["T2"], d["t_f"])]
+        for c in F.COLUMNS:
+            assert d[c + "_min"] <= p[c] <= d[c + "_max"]
 
 
 @pytest.mark.parametrize("argv", [["--budget", "0"], ["--budget", "-3"]])

@@ -790,6 +790,39 @@ def theta2_limit_profile(hyp: Hypothesis, limits_deg=None) -> dict:
             "contiguous": at == list(range(at[0], at[-1] + 1)), "options": options}
 
 
+def prediction_spread(ranked: list[dict], top: int = 10) -> dict:
+    """How much the withheld rows' predictions move across the best-ranked hypotheses.
+
+    Takes the ``top`` best-ranked hypotheses that differ in something a three-link run sees
+    (``two_link_output`` acts on Table 6.1 only) and runs every withheld row under each.
+
+    Returns
+    -------
+    dict
+        ``hypotheses`` (their names, best first) and ``rows``: one dict per withheld row with
+        ``table, set, x_mm, y_mm, T2, t_f`` and ``{column}_min``, ``{column}_max`` for each column.
+    """
+    chosen, keys = [], set()
+    for s in ranked:
+        h = s["hypothesis"]
+        key = h.with_(two_link_output=BASELINE.values["two_link_output"])
+        if key not in keys:
+            keys.add(key)
+            chosen.append(h)
+        if len(chosen) == top:
+            break
+    rows = [r for t in PREDICTED_TABLES for r in load_rows(t) if r.withheld]
+    runs = [evaluate(h, rows) for h in chosen]
+    out = []
+    for i, r in enumerate(rows):
+        d = {"table": r.table, "set": r.set, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f}
+        for c in COLUMNS:
+            vals = [run[i][c] for run in runs]
+            d[c + "_min"], d[c + "_max"] = _round(float(min(vals))), _round(float(max(vals)))
+        out.append(d)
+    return {"hypotheses": [h.name for h in chosen], "rows": out}
+
+
 def predictions(hyp: Hypothesis) -> list[dict]:
     """``hyp`` run on every row (published and withheld) of Tables 6.1, 7.1, 7.2, 7.3."""
     rows = [r for t in PREDICTED_TABLES for r in load_rows(t)]
@@ -905,12 +938,19 @@ def render_markdown(result: dict) -> str:
             return f"{th} → {p[col]:.3f}{ok}" if p[col] is not None else f"{th} → -"
         L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {c('time_ms')} | "
                  f"{c('xtravel_mm')} | {c('ytravel_mm')} |")
+    spread = result["prediction_spread"]
     L += ["", "## Predictions for the withheld rows (best hypothesis)", "",
+          f"In brackets: the range over the {len(spread['hypotheses'])} best-ranked hypotheses that differ in "
+          "something a three-link run sees (`prediction_spread` in forensics.json) -- how much the prediction "
+          "depends on the choice among close rivals.", "",
           "| table | set | x, y | T2 | t_f | time_ms | xtravel_mm | ytravel_mm |", "|---|---|---|---|---|---|---|---|"]
+    rng = {(d["table"], d["set"], d["T2"], d["t_f"]): d for d in spread["rows"]}
     for p in result["predictions"]:
         if p["withheld"]:
+            d = rng[(p["table"], p["set"], p["T2"], p["t_f"])]
             L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {p['t_f']:g} | "
-                     + " | ".join("-" if p[c] is None else f"{p[c]:.3f}" for c in COLUMNS) + " |")
+                     + " | ".join("-" if p[c] is None else f"{p[c]:.3f} [{d[c + '_min']:.3f}, {d[c + '_max']:.3f}]"
+                                  for c in COLUMNS) + " |")
     L += ["", "## Findings and what they do not explain", ""] + [f"* {f}" for f in result["findings"]] + [""]
     return "\n".join(L)
 
@@ -1043,9 +1083,13 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
              if not (r.value is None and (not w.text or o.text))
              for h in [s["hypothesis"].with_(record_ms=r.value, record_stop=w.value, two_link_output=o.value)]
              if h.problem() is None]
+    extra.append(score(best_hyp) | {"hypothesis": best_hyp})          # the ascent's result is ranked too
     seen_names = {s["name"] for s in ranked}
     extra = [e for e in extra if e["name"] not in seen_names and not seen_names.add(e["name"])]
     ranked = sorted(ranked + extra, key=_rank_key)
+    if ranked[0]["hypothesis"] != best_hyp:                            # a combination beat the ascent
+        best_hyp = ranked[0]["hypothesis"]
+        nb = neighbourhood(best_hyp)
     per_table = {}
     for t in SCORED_TABLES:
         # a two-link table does not see the three-link options (nor body vs hip: the same point there)
@@ -1101,7 +1145,8 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "best": best | {"rationale": best_hyp.rationale, "choices": dict(best_hyp.choices)},
         "best_options": [{"prop": o.prop, "label": o.label, "rationale": o.rationale} for o in best_hyp.changed],
         "neighbourhood": nb, "text_score": text_score, "text_rank": text_names.index("text") + 1,
-        "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp), "best_hyp": best_hyp,
+        "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp),
+        "prediction_spread": prediction_spread(ranked), "best_hyp": best_hyp,
     }
     result["split_half"] = split_half_check(best_hyp)
     result["output_length"] = output_length_profile(best_hyp)
