@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 a0dff49be4077c3220c0061f8df6a2a7162ae3c0b6b75478e27dc47c9f2895ec (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 09bd4263113b0ee0c0e0473d41c386697b6da31a961931aa3371d1a9c5e942ee (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'a0dff49be4077c3220c0061f8df6a2a7162ae3c0b6b75478e27dc47c9f2895ec'
+INPUTS_SHA256 = '09bd4263113b0ee0c0e0473d41c386697b6da31a961931aa3371d1a9c5e942ee'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -576,6 +576,24 @@ def _step_free(s, k1, h, P, T):
 
 
 @njit(cache=True, fastmath=False)
+def _deriv_free_call(u0, u1, u2, u3, u4, u5, P, T):
+    """_deriv_free out of line: for the paths a run takes once (start, located stop), so that only
+    the step loop carries inlined copies of the right-hand side (compile time)."""
+    return _deriv_free(u0, u1, u2, u3, u4, u5, P, T)
+
+
+@njit(cache=True, fastmath=False)
+def _step_free_call(s, k1, h, P, T):
+    """_step_free out of line, its slopes by _deriv_free_call (same arithmetic, same bits)."""
+    hh = 0.5 * h
+    k2, x = _deriv_free_call(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
+    k3, x = _deriv_free_call(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
+    k4, x = _deriv_free_call(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+    h6 = h / 6.0
+    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
+
+
+@njit(cache=True, fastmath=False)
 def rk4_step_free(y, h, p, tau):
     """One RK4 step of size h (s) from state y with the free right-hand side (returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
@@ -621,8 +639,8 @@ def _locate_free(k, s, k1, h, ga, gb, P, T, L, t_f):
         c = (a * fb - b * fa) / (fb - fa)
         if not (c > a and c < b):
             c = 0.5 * (a + b)
-        sc = _step_free(s, k1, c, P, T)
-        kc, xc = _deriv_free(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
+        sc = _step_free_call(s, k1, c, P, T)
+        kc, xc = _deriv_free_call(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
         fc = _constraints(sc, xc, L, t_f)[k]
         if fc <= 0.0:
             b = c
@@ -662,7 +680,7 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     L = (stops[0], stops[1], stops[2], stops[3], stops[4], stops[5], stops[6],)
     event_mode = int(stops[EVENT_MODE_INDEX])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
-    k1, x = _deriv_free(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    k1, x = _deriv_free_call(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
     g = _constraints(s, x, L, t_f)
     x_start = x[1]
     y_start = x[2]
@@ -712,8 +730,8 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                 steps = step
                 break
             if event_mode == 0 and best < h:
-                sn = _step_free(s, k1, best, P, T)
-                k1n, xn = _deriv_free(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+                sn = _step_free_call(s, k1, best, P, T)
+                k1n, xn = _deriv_free_call(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
             t_end = step * h + (best if event_mode == 0 else h)
             steps = step + 1
             s = sn
@@ -766,6 +784,24 @@ def _step_locked(s, k1, h, P, T):
 
 
 @njit(cache=True, fastmath=False)
+def _deriv_locked_call(u0, u1, u2, u3, u4, u5, P, T):
+    """_deriv_locked out of line: for the paths a run takes once (start, located stop), so that only
+    the step loop carries inlined copies of the right-hand side (compile time)."""
+    return _deriv_locked(u0, u1, u2, u3, u4, u5, P, T)
+
+
+@njit(cache=True, fastmath=False)
+def _step_locked_call(s, k1, h, P, T):
+    """_step_locked out of line, its slopes by _deriv_locked_call (same arithmetic, same bits)."""
+    hh = 0.5 * h
+    k2, x = _deriv_locked_call(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
+    k3, x = _deriv_locked_call(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
+    k4, x = _deriv_locked_call(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+    h6 = h / 6.0
+    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
+
+
+@njit(cache=True, fastmath=False)
 def rk4_step_locked(y, h, p, tau):
     """One RK4 step of size h (s) from state y with the locked right-hand side (returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
@@ -811,8 +847,8 @@ def _locate_locked(k, s, k1, h, ga, gb, P, T, L, t_f):
         c = (a * fb - b * fa) / (fb - fa)
         if not (c > a and c < b):
             c = 0.5 * (a + b)
-        sc = _step_locked(s, k1, c, P, T)
-        kc, xc = _deriv_locked(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
+        sc = _step_locked_call(s, k1, c, P, T)
+        kc, xc = _deriv_locked_call(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
         fc = _constraints(sc, xc, L, t_f)[k]
         if fc <= 0.0:
             b = c
@@ -852,7 +888,7 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     L = (stops[0], stops[1], stops[2], stops[3], stops[4], stops[5], stops[6],)
     event_mode = int(stops[EVENT_MODE_INDEX])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
-    k1, x = _deriv_locked(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    k1, x = _deriv_locked_call(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
     g = _constraints(s, x, L, t_f)
     x_start = x[1]
     y_start = x[2]
@@ -902,8 +938,8 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                 steps = step
                 break
             if event_mode == 0 and best < h:
-                sn = _step_locked(s, k1, best, P, T)
-                k1n, xn = _deriv_locked(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+                sn = _step_locked_call(s, k1, best, P, T)
+                k1n, xn = _deriv_locked_call(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
             t_end = step * h + (best if event_mode == 0 else h)
             steps = step + 1
             s = sn

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 6a0e27da6b7aae639a3e57c6f89988f2a3fff40fe2c4a2ed6dd02fb002e5c4d7 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 675ac0d41097d388b2d65b9c63f06ede6e3bbdc84dfceb7e0305bc4372933b13 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '6a0e27da6b7aae639a3e57c6f89988f2a3fff40fe2c4a2ed6dd02fb002e5c4d7'
+INPUTS_SHA256 = '675ac0d41097d388b2d65b9c63f06ede6e3bbdc84dfceb7e0305bc4372933b13'
 
 N_JOINTS = 2
 N_STATE = 4
@@ -338,6 +338,24 @@ def _step_free(s, k1, h, P, T):
 
 
 @njit(cache=True, fastmath=False)
+def _deriv_free_call(u0, u1, u2, u3, P, T):
+    """_deriv_free out of line: for the paths a run takes once (start, located stop), so that only
+    the step loop carries inlined copies of the right-hand side (compile time)."""
+    return _deriv_free(u0, u1, u2, u3, P, T)
+
+
+@njit(cache=True, fastmath=False)
+def _step_free_call(s, k1, h, P, T):
+    """_step_free out of line, its slopes by _deriv_free_call (same arithmetic, same bits)."""
+    hh = 0.5 * h
+    k2, x = _deriv_free_call(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], P, T)
+    k3, x = _deriv_free_call(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], P, T)
+    k4, x = _deriv_free_call(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], P, T)
+    h6 = h / 6.0
+    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), )
+
+
+@njit(cache=True, fastmath=False)
 def rk4_step_free(y, h, p, tau):
     """One RK4 step of size h (s) from state y with the free right-hand side (returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4],)
@@ -381,8 +399,8 @@ def _locate_free(k, s, k1, h, ga, gb, P, T, L, t_f):
         c = (a * fb - b * fa) / (fb - fa)
         if not (c > a and c < b):
             c = 0.5 * (a + b)
-        sc = _step_free(s, k1, c, P, T)
-        kc, xc = _deriv_free(sc[0], sc[1], sc[2], sc[3], P, T)
+        sc = _step_free_call(s, k1, c, P, T)
+        kc, xc = _deriv_free_call(sc[0], sc[1], sc[2], sc[3], P, T)
         fc = _constraints(sc, xc, L, t_f)[k]
         if fc <= 0.0:
             b = c
@@ -422,7 +440,7 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
     L = (stops[0], stops[1], stops[2], stops[3], stops[4],)
     event_mode = int(stops[EVENT_MODE_INDEX])
     s = (y0[0], y0[1], y0[2], y0[3],)
-    k1, x = _deriv_free(s[0], s[1], s[2], s[3], P, T)
+    k1, x = _deriv_free_call(s[0], s[1], s[2], s[3], P, T)
     g = _constraints(s, x, L, t_f)
     x_start = x[1]
     y_start = x[2]
@@ -472,8 +490,8 @@ def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                 steps = step
                 break
             if event_mode == 0 and best < h:
-                sn = _step_free(s, k1, best, P, T)
-                k1n, xn = _deriv_free(sn[0], sn[1], sn[2], sn[3], P, T)
+                sn = _step_free_call(s, k1, best, P, T)
+                k1n, xn = _deriv_free_call(sn[0], sn[1], sn[2], sn[3], P, T)
             t_end = step * h + (best if event_mode == 0 else h)
             steps = step + 1
             s = sn

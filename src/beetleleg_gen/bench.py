@@ -1747,7 +1747,8 @@ def _explain_llvm(report: dict) -> None:
                          f"increments and {e.get('NRT_decref')} decrements in its code, "
                          f"{e.get('sin_cos_calls')} sin/cos")
         r["notes"].append(f"LLVM IR of run_{mode} (numba {report['machine']['versions']['numba']}, cold compile; "
-                          f"every other kernel of ours is inlined): " + "; ".join(parts))
+                          f"the kernels listed as called are compiled out of line, the rest inlined): "
+                          + "; ".join(parts))
 
 
 def run_bench(out_dir: Path, s: Settings) -> dict:
