@@ -51,9 +51,9 @@ def test_printed_decimals_come_from_the_data_file_text():
     assert dec[("7.1", 5, 1500.0, 10.0)]["xtravel_mm"] == 2          # printed "1.30"
     assert dec[("7.1", 4, 1700.0, 10.0)]["ytravel_mm"] == 3          # printed "-0.001"
     assert "ytravel_mm" not in dec[("6.1", 7, 1900.0, None)]         # no value printed
+    assert dec[("7.3", 1, 1400.0, 40.0)]["xtravel_mm"] == 2         # OCR "6027", printed 6.27
     for r in load_rows():
-        if not r.withheld:
-            assert set(dec[F.row_key(r)]) == {c for c in F.COLUMNS if getattr(r, c) is not None}
+        assert set(dec[F.row_key(r)]) == {c for c in F.COLUMNS if getattr(r, c) is not None}
 
 
 # -- hypotheses --------------------------------------------------------------------------
@@ -141,8 +141,30 @@ def test_predictions_cover_every_row_of_the_tables():
         assert [(p["set"], p["T2"], p["t_f"]) for p in mine] == [(r.set, r.T2, r.t_f) for r in rows]
     withheld = [p for p in preds if p["withheld"]]
     assert {p["table"] for p in withheld} == {"7.2", "7.3"}
-    assert len(withheld) == sum(r.withheld for r in load_rows())
+    assert len(withheld) == sum(r.held_out for r in load_rows())
     assert all(isinstance(p[c], float) for p in withheld for c in F.COLUMNS)
+
+
+def test_the_search_never_scores_the_held_out_rows():
+    scored = F.published_rows()
+    assert scored and not any(r.held_out for r in scored)
+    assert {F.row_key(r) for r in F.held_out_rows()} == {F.row_key(r) for r in load_rows() if r.held_out}
+
+
+def test_validation_scores_the_blind_predictions_cell_by_cell():
+    hyp = F.BASELINE.with_(stop="grid_after")
+    v = F.validation(hyp)
+    preds = {(p["table"], p["set"], p["T2"], p["t_f"]): p for p in F.predictions(hyp) if p["withheld"]}
+    dec = F.printed_decimals()
+    assert len(v["rows"]) == len(preds) == 33
+    for d in v["rows"]:
+        p = preds[(d["table"], d["set"], d["T2"], d["t_f"])]
+        for c in F.COLUMNS:
+            assert d[c] == p[c]
+            key = (d["table"], d["set"], d["T2"], d["t_f"])
+            assert d[c + "_match"] == F.rounds_to(d[c], d["thesis_" + c], dec[key][c])
+    assert v["best"]["matches"] == sum(d[c + "_match"] for d in v["rows"] for c in F.COLUMNS)
+    assert v["best"]["cells"] == 99 and v["text"]["cells"] == 99
 
 
 # -- the default model stays the default -----------------------------------------------------
@@ -173,9 +195,9 @@ def test_cli_writes_deterministic_report(tmp_path, capsys):
     assert data["searched"] == len(F.grid(20)[0])
     assert {p["table"] for p in data["predictions"]} == set(F.PREDICTED_TABLES)
     md = outs[0]["forensics.md"].decode()
-    assert "## Ranking (top 10)" in md and "## Identification" in md and "withheld" in md
+    assert "## Ranking (top 10)" in md and "## Identification" in md and "## Validation" in md
     spread = data["prediction_spread"]
-    assert len(spread["rows"]) == sum(r.withheld for r in load_rows()) and spread["hypotheses"][0] == data["best"]["name"]
+    assert len(spread["rows"]) == sum(r.held_out for r in load_rows()) and spread["hypotheses"][0] == data["best"]["name"]
     best = {(p["table"], p["set"], p["T2"], p["t_f"]): p for p in data["predictions"]}
     for d in spread["rows"]:
         p = best[(d["table"], d["set"], d["T2"], d["t_f"])]
@@ -208,7 +230,7 @@ def test_cli_unparsable_and_bad_out(tmp_path, capsys):
 
 # -- the two-link output options (Table 6.1) ---------------------------------------------------
 def test_two_link_output_changes_only_two_link_rows():
-    rows = load_rows("6.1")[:3] + [r for r in load_rows("7.1") if not r.withheld][:3]
+    rows = load_rows("6.1")[:3] + load_rows("7.1")[:3]
     base = F.evaluate(BEST.with_(two_link_output="state"), rows)
     for o in F.PROPERTIES["two_link_output"]:
         got = F.evaluate(BEST.with_(two_link_output=o.value), rows)

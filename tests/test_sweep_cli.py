@@ -50,8 +50,9 @@ def test_quick_thesis_study_writes_one_csv_per_table_with_thesis_values(quick_st
     first = t61[0]
     assert (first["x_mm"], first["y_mm"], first["T2"], first["thesis_time_ms"]) == ("6.0", "8.0", "1300.0", "56.7")
     assert float(first["diff_time_ms"]) == pytest.approx(float(first["time_ms"]) - 56.7)
-    withheld = _read(quick_study / "table_7_2.csv")
-    assert all(r["withheld"] == "true" and r["thesis_time_ms"] == "" and r["diff_time_ms"] == "" for r in withheld)
+    held = _read(quick_study / "table_7_2.csv")      # held-out rows, printed since 2026-12-15: compared too
+    assert all(r["held_out"] == "true" and r["thesis_time_ms"] and r["diff_time_ms"] for r in held)
+    assert all(r["held_out"] == "false" for r in t61)
 
 
 def test_quick_thesis_study_tunes_every_position_beside_the_thesis_brackets(quick_study):

@@ -12,6 +12,7 @@ import dataclasses
 import doctest
 import importlib.util
 import itertools
+import os
 import sys
 import tomllib
 from pathlib import Path
@@ -26,9 +27,9 @@ from beetleleg_gen import thesis_data  # noqa: E402
 from beetleleg_gen.thesis_data import ThesisRow, load_rows, positions, published  # noqa: E402
 
 DATA = Path(thesis_data.__file__).resolve().parent / "data" / "thesis_tables.toml"
-THESIS_CANDIDATES = [
-    _ROOT / "derive" / "thesis" / "thesis.txt",
-    Path("/work/shared/thesis/thesis.txt"),
+#: the thesis text: $BEETLELEG_THESIS_TXT, else shared/thesis/thesis.txt beside the checkout
+THESIS_CANDIDATES = [Path(p) for p in [os.environ.get("BEETLELEG_THESIS_TXT")] if p] + [
+    _ROOT.parent / "shared" / "thesis" / "thesis.txt",
 ]
 
 # Rows per set, counted from the OCR text (number of T2 values per set line).
@@ -106,17 +107,20 @@ def test_published_rows_have_results():
             assert missing == [], r
 
 
-def test_withheld_rows_have_no_results():
-    withheld = [r for r in load_rows() if r.withheld]
-    assert all(not published(r) for r in withheld)
-    for r in withheld:
-        assert all(getattr(r, k) is None for k in RESULTS), r
-    # exactly Table 7.2 and the t_f != 10 rows of Table 7.3
-    assert {(r.table, r.set, r.T2, r.t_f) for r in withheld} == (
+def test_held_out_rows_are_table_7_2_and_the_friction_rows_of_7_3():
+    held = [r for r in load_rows() if r.held_out]
+    assert all(published(r) for r in held)
+    for r in held:
+        assert all(getattr(r, k) is not None for k in RESULTS), r
+    # exactly Table 7.2 and the t_f != 10 rows of Table 7.3 (withheld from the text until 2026-12-15)
+    assert {(r.table, r.set, r.T2, r.t_f) for r in held} == (
         {(r.table, r.set, r.T2, r.t_f) for r in load_rows("7.2")}
         | {("7.3", 1, 1400.0, tf) for tf in (20.0, 40.0, 60.0, 80.0, 100.0)}
     )
-    assert not any(r.withheld for t in ("6.1", "7.1") for r in load_rows(t))
+    assert not any(r.held_out for t in ("6.1", "7.1") for r in load_rows(t))
+    # the OCR's "6027" at t_f = 40 is kept as the printed 6.27, with a note
+    r = _row("7.3", 1, 1400.0, t_f=40.0)
+    assert r.xtravel_mm == 6.27 and "6027" in r.note
 
 
 def test_positions():
@@ -170,7 +174,8 @@ def test_spot_checks():
     a, b = _row("7.3", 1, 1400.0, t_f=10.0), _row("7.1", 1, 1400.0)
     assert (a.time_ms, a.xtravel_mm, a.ytravel_mm) == (b.time_ms, b.xtravel_mm, b.ytravel_mm) == (
         28.8, 2.92, -0.09)
-    # inputs of withheld rows are kept
+    # held-out rows: inputs and results as printed (line 745)
+    assert (_row("7.2", 13, 1500.0).time_ms, _row("7.2", 13, 1500.0).xtravel_mm) == (28.8, 3.6)
     assert [r.T2 for r in load_rows("7.2") if r.set == 13] == [1300.0, 1500.0, 1600.0, 1700.0]
 
 
@@ -224,15 +229,19 @@ def test_against_the_ocr_text():
                 assert all(v is None for v in got[len(cols[j]):]), (t, s, col)
     for s, g in _by_set("7.2").items():
         cells = lines[g[0].line - 1].split("\t")
-        assert int(cells[0]) == s and "withheld" in cells[4]
-        assert [float(v) for v in cells[3].split()] == [r.T2 for r in g]
+        assert int(cells[0]) == s
         assert (float(cells[1]), float(cells[2])) == (g[0].x_mm, g[0].y_mm)
+        cols = [[float(v) for v in c.split()] for c in cells[3:7]]
+        for j, col in enumerate(("T2",) + RESULTS):
+            assert [getattr(r, col) for r in g] == cols[j], (s, col)
     for r in load_rows("7.3"):
         cells = lines[r.line - 1].split("\t")
         assert [float(v) for v in cells[:4]] == [r.x_mm, r.y_mm, r.T2, r.t_f]
-        assert ("withheld" in cells[4]) == r.withheld
-        if not r.withheld:
-            assert [float(v) for v in cells[4:7]] == [r.time_ms, r.xtravel_mm, r.ytravel_mm]
+        printed = [float(v) for v in cells[4:7]]
+        if printed[1] == 6027.0:                     # OCR damage for 6.27 (shared/thesis/README.md)
+            assert r.t_f == 40.0 and "6027" in r.note
+            printed[1] = 6.27
+        assert printed == [r.time_ms, r.xtravel_mm, r.ytravel_mm]
 
 
 # ---- loader ----------------------------------------------------------------
@@ -262,9 +271,8 @@ def _first_row_edit(old, new):
         ('ytravel_mm = -1.5\n', 'ytravel_mm = -1.5\nytravle_mm = 1.0\n', "ytravle_mm"),
         # missing input field (first row's T2)
         ('T2 = 1300\ntime_ms = 56.7', 'time_ms = 56.7', "T2"),
-        # a withheld row carrying a result
-        ('T2 = 1200\nt_f = 10\nwithheld = true', 'T2 = 1200\nt_f = 10\ntime_ms = 1.0\nwithheld = true',
-         "time_ms"),
+        # held_out that is not a boolean
+        ('ytravel_mm = -2.2\nheld_out = true', 'ytravel_mm = -2.2\nheld_out = 1', "held_out"),
         # a three-link row without t_f
         ('T2 = 1200\nt_f = 10\ntime_ms = 35.6', 'T2 = 1200\ntime_ms = 35.6', "t_f"),
         # a published row silently missing a result
@@ -297,5 +305,5 @@ def test_imports_only_stdlib_and_numpy():
         elif isinstance(node, ast.ImportFrom):
             assert node.level == 0, "no relative (project) imports"
             names.add(node.module.split(".")[0])
-    extra = names - set(sys.stdlib_module_names) - {"numpy", "tomli"}
+    extra = names - set(sys.stdlib_module_names) - {"numpy"}
     assert not extra, extra

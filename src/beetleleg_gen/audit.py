@@ -35,7 +35,7 @@ def consequences(step_ms: float = 0.1) -> dict:
     The audit finds the printed three-link coefficients a1..c10 equal to the
     derivation with the tibia's mass at the end of link 1 in K and at its
     centre in P (spec ``three-link-printed``), while the two-link printed
-    coefficients equal the stated model. Every row of Tables 7.1-7.3 (withheld
+    coefficients equal the stated model. Every row of Tables 7.1-7.3 (held-out
     rows included: only our two models are compared) is run with both.
 
     Returns

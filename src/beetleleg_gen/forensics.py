@@ -575,7 +575,13 @@ def evaluate(hyp: Hypothesis, rows) -> list[dict]:
 
 @functools.lru_cache(maxsize=None)
 def published_rows() -> tuple[ThesisRow, ...]:
-    return tuple(r for t in SCORED_TABLES for r in load_rows(t) if not r.withheld)
+    """The rows the search scores: the tables' rows public when it was built (not the held-out ones)."""
+    return tuple(r for t in SCORED_TABLES for r in load_rows(t) if not r.held_out)
+
+
+def held_out_rows() -> list[ThesisRow]:
+    """The held-out validation rows (Tables 7.2 and 7.3, printed since 2026-12-15), in table order."""
+    return [r for t in PREDICTED_TABLES for r in load_rows(t) if r.held_out]
 
 
 def score(hyp: Hypothesis, rows=None) -> dict:
@@ -791,15 +797,15 @@ def theta2_limit_profile(hyp: Hypothesis, limits_deg=None) -> dict:
 
 
 def prediction_spread(ranked: list[dict], top: int = 10) -> dict:
-    """How much the withheld rows' predictions move across the best-ranked hypotheses.
+    """How much the held-out rows' predictions move across the best-ranked hypotheses.
 
     Takes the ``top`` best-ranked hypotheses that differ in something a three-link run sees
-    (``two_link_output`` acts on Table 6.1 only) and runs every withheld row under each.
+    (``two_link_output`` acts on Table 6.1 only) and runs every held-out row under each.
 
     Returns
     -------
     dict
-        ``hypotheses`` (their names, best first) and ``rows``: one dict per withheld row with
+        ``hypotheses`` (their names, best first) and ``rows``: one dict per held-out row with
         ``table, set, x_mm, y_mm, T2, t_f`` and ``{column}_min``, ``{column}_max`` for each column.
     """
     chosen, keys = [], set()
@@ -811,7 +817,7 @@ def prediction_spread(ranked: list[dict], top: int = 10) -> dict:
             chosen.append(h)
         if len(chosen) == top:
             break
-    rows = [r for t in PREDICTED_TABLES for r in load_rows(t) if r.withheld]
+    rows = held_out_rows()
     runs = [evaluate(h, rows) for h in chosen]
     out = []
     for i, r in enumerate(rows):
@@ -824,11 +830,58 @@ def prediction_spread(ranked: list[dict], top: int = 10) -> dict:
 
 
 def predictions(hyp: Hypothesis) -> list[dict]:
-    """``hyp`` run on every row (published and withheld) of Tables 6.1, 7.1, 7.2, 7.3."""
+    """``hyp`` run on every row of Tables 6.1, 7.1, 7.2, 7.3.
+
+    ``withheld`` is True for the held-out rows: their results were withheld from the thesis text
+    when the search chose ``hyp`` (see :func:`validation`).
+    """
     rows = [r for t in PREDICTED_TABLES for r in load_rows(t)]
     res = evaluate(hyp, rows)
     return [{"table": r.table, "set": r.set, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f,
-             "withheld": r.withheld, **{c: _round(g[c]) for c in COLUMNS}} for r, g in zip(rows, res)]
+             "withheld": r.held_out, **{c: _round(g[c]) for c in COLUMNS}} for r, g in zip(rows, res)]
+
+
+def validation(hyp: Hypothesis) -> dict:
+    """The blind predictions of ``hyp`` against the held-out rows, now printed, cell by cell.
+
+    The search never scores these rows (:func:`published_rows` leaves them out), so this is a
+    held-out test of the chosen hypothesis; the text-faithful models are scored beside it.
+
+    Returns
+    -------
+    dict
+        ``tables``: ``{table: {column: {matches, n, median_abs, worst_abs}}}`` for ``hyp`` and
+        ``text`` the same for the text-faithful models; ``matches``/``cells`` totals of each; ``rows``:
+        one dict per held-out row with the prediction, the printed value and ``{column}_match``.
+    """
+    rows = held_out_rows()
+    dec = printed_decimals()
+    out: dict = {"hypothesis": hyp.name, "rows": []}
+    for tag, h in (("best", hyp), ("text", BASELINE)):
+        res = evaluate(h, rows)
+        tables: dict = {}
+        total = cells = 0
+        for r, g in zip(rows, res):
+            d = {"table": r.table, "set": r.set, "x_mm": r.x_mm, "y_mm": r.y_mm, "T2": r.T2, "t_f": r.t_f}
+            for c in COLUMNS:
+                pv = getattr(r, c)
+                ok = pv is not None and rounds_to(g[c], pv, dec[row_key(r)][c])
+                d.update({c: _round(g[c]), "thesis_" + c: pv, c + "_match": ok,
+                          "printed_" + c: None if pv is None else f"{pv:.{dec[row_key(r)][c]}f}"})
+                if pv is None:
+                    continue
+                e = tables.setdefault(r.table, {}).setdefault(c, {"matches": 0, "err": []})
+                e["matches"] += ok
+                e["err"].append(abs(g[c] - pv) if math.isfinite(g[c]) else math.inf)
+                total += ok
+                cells += 1
+            if tag == "best":
+                out["rows"].append(d)
+        out[tag] = {"matches": total, "cells": cells,
+                    "tables": {t: {c: {"matches": e["matches"], "n": len(e["err"]),
+                                       "median_abs": float(np.median(e["err"])), "worst_abs": float(np.max(e["err"]))}
+                                   for c, e in cols.items()} for t, cols in tables.items()}}
+    return out
 
 
 # -- report -----------------------------------------------------------------------------
@@ -939,18 +992,30 @@ def render_markdown(result: dict) -> str:
         L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {c('time_ms')} | "
                  f"{c('xtravel_mm')} | {c('ytravel_mm')} |")
     spread = result["prediction_spread"]
-    L += ["", "## Predictions for the withheld rows (best hypothesis)", "",
-          f"In brackets: the range over the {len(spread['hypotheses'])} best-ranked hypotheses that differ in "
-          "something a three-link run sees (`prediction_spread` in forensics.json) -- how much the prediction "
-          "depends on the choice among close rivals.", "",
-          "| table | set | x, y | T2 | t_f | time_ms | xtravel_mm | ytravel_mm |", "|---|---|---|---|---|---|---|---|"]
+    val = result["validation"]
+    L += ["", "## Validation: the blind predictions against the held-out rows", "",
+          "The results of Table 7.2 (sets 10-17) and of Table 7.3 for t_f = 20-100 were withheld from the thesis "
+          "text until 2026-12-15; the search above never scores them. Each cell: the printed value, then the best "
+          "hypothesis's prediction (✗: it does not round to the printed digits) and in brackets the range over the "
+          f"{len(spread['hypotheses'])} best-ranked hypotheses that differ in something a three-link run sees "
+          "(`prediction_spread`).", ""]
+    for tag, label in (("best", "best hypothesis"), ("text", "text-faithful models")):
+        v = val[tag]
+        per = "; ".join(f"Table {t}: " + ", ".join(f"{c.split('_')[0]} {d['matches']}/{d['n']} (median |err| "
+                                                    f"{d['median_abs']:.3g})" for c, d in cols.items())
+                        for t, cols in v["tables"].items())
+        L.append(f"* {label}: **{v['matches']} of {v['cells']}** held-out cells to the printed digit -- {per}")
+    L += ["", "| table | set | x, y | T2 | t_f | time_ms | xtravel_mm | ytravel_mm |", "|---|---|---|---|---|---|---|---|"]
     rng = {(d["table"], d["set"], d["T2"], d["t_f"]): d for d in spread["rows"]}
-    for p in result["predictions"]:
-        if p["withheld"]:
-            d = rng[(p["table"], p["set"], p["T2"], p["t_f"])]
-            L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {p['t_f']:g} | "
-                     + " | ".join("-" if p[c] is None else f"{p[c]:.3f} [{d[c + '_min']:.3f}, {d[c + '_max']:.3f}]"
-                                  for c in COLUMNS) + " |")
+    for p in val["rows"]:
+        d = rng[(p["table"], p["set"], p["T2"], p["t_f"])]
+
+        def vc(c, p=p, d=d):
+            mark = "" if p[c + "_match"] else " ✗"
+            return (f"{p['printed_' + c]} → {p[c]:.3f}{mark} [{d[c + '_min']:.3f}, {d[c + '_max']:.3f}]"
+                    if p[c] is not None else "-")
+        L.append(f"| {p['table']} | {p['set']} | ({p['x_mm']:g}, {p['y_mm']:g}) | {p['T2']:g} | {p['t_f']:g} | "
+                 + " | ".join(vc(c) for c in COLUMNS) + " |")
     L += ["", "## Findings and what they do not explain", ""] + [f"* {f}" for f in result["findings"]] + [""]
     return "\n".join(L)
 
@@ -1054,6 +1119,14 @@ def _findings(result: dict) -> list[str]:
                     f"set {d['set']} T2 {d['T2']:g}: {d['thesis_' + c]:g} vs {d[c]:.3f}")
     for (table, c), items in sorted(missed.items()):
         out.append(f"Still unmatched, Table {table} {c} ({len(items)}): " + "; ".join(items) + ".")
+    if "validation" in result:
+        v = result["validation"]
+        miss = [f"{d['table']} set {d['set']} T2 {d['T2']:g} t_f {d['t_f']:g} {c.split('_')[0]}: printed "
+                f"{d['printed_' + c]}, predicted {d[c]:.3f}" for d in v["rows"] for c in COLUMNS
+                if d["thesis_" + c] is not None and not d[c + "_match"]]
+        out.append(f"Held-out validation: the best hypothesis, chosen without Tables 7.2 and 7.3 (t_f > 10), "
+                   f"predicted {v['best']['matches']} of their {v['best']['cells']} cells to the printed digit "
+                   f"(the text-faithful models: {v['text']['matches']}). Missed: " + ("; ".join(miss) or "none") + ".")
     return out
 
 
@@ -1146,7 +1219,7 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "best_options": [{"prop": o.prop, "label": o.label, "rationale": o.rationale} for o in best_hyp.changed],
         "neighbourhood": nb, "text_score": text_score, "text_rank": text_names.index("text") + 1,
         "best_per_table": per_table, "bar": bar, "rows_detail": detail, "predictions": predictions(best_hyp),
-        "prediction_spread": prediction_spread(ranked), "best_hyp": best_hyp,
+        "prediction_spread": prediction_spread(ranked), "validation": validation(best_hyp), "best_hyp": best_hyp,
     }
     result["split_half"] = split_half_check(best_hyp)
     result["output_length"] = output_length_profile(best_hyp)
@@ -1182,7 +1255,7 @@ def parse_case(text: str) -> ThesisRow:
         tf = check_finite("t_f", vals[3], nonnegative=True, allow_inf=True) if len(vals) == 4 else \
             get_model("three-link").friction_default
     return ThesisRow(table="case", set=0, model=model, x_mm=x, y_mm=y, T2=T2, t_f=tf, time_ms=None,
-                     xtravel_mm=None, ytravel_mm=None, withheld=False, doubtful=False, line=0, note=None)
+                     xtravel_mm=None, ytravel_mm=None, held_out=False, doubtful=False, line=0, note=None)
 
 
 def run_cases(hyp: Hypothesis, cases) -> list[dict]:

@@ -57,17 +57,17 @@ def compare_row(thesis: ThesisRow, ours: dict) -> dict:
     """One CSV row: the thesis row's inputs, our run (``ours``), the printed values and differences.
 
     ``ours`` holds ``time_ms, xtravel_mm, ytravel_mm, stop_reason`` (and any other
-    columns to keep). Withheld rows get no thesis values and no differences.
+    columns to keep). ``held_out`` marks the rows the forensic search did not see (Tables 7.2, 7.3).
     """
     row = {
         "table": thesis.table, "set": thesis.set, "model": thesis.model,
         "x_mm": thesis.x_mm, "y_mm": thesis.y_mm, "T2": thesis.T2, "t_f": thesis.t_f,
     }
     row.update(ours)
-    row.update({"withheld": thesis.withheld, "doubtful": thesis.doubtful, "thesis_line": thesis.line,
+    row.update({"held_out": thesis.held_out, "doubtful": thesis.doubtful, "thesis_line": thesis.line,
                 "thesis_note": thesis.note or ""})
     for col, tcol, _, rel in QUANTITIES:
-        tv = None if thesis.withheld else getattr(thesis, col)
+        tv = getattr(thesis, col)
         row[tcol] = tv
         mine = ours.get(col)
         ok = tv is not None and mine is not None and not math.isnan(mine)
@@ -124,7 +124,7 @@ def thesis_bracket(rows: list[ThesisRow]) -> dict:
         ``T2_interp`` (T2 at ytravel = 0 by linear interpolation between them),
         and ``closest_T2, closest_ytravel``: the printed row nearest to 0.
     """
-    pub = sorted((r for r in rows if not r.withheld and r.ytravel_mm is not None), key=lambda r: r.T2)
+    pub = sorted((r for r in rows if r.ytravel_mm is not None), key=lambda r: r.T2)
     res = {"T2_lo": None, "ytravel_lo": None, "T2_hi": None, "ytravel_hi": None, "T2_interp": None,
            "closest_T2": None, "closest_ytravel": None}
     if not pub:
@@ -235,7 +235,7 @@ def _thesis_table_md(rows: list[dict]) -> str:
         for col, tcol, _, rel in QUANTITIES:
             f = ".2f" if col == "time_ms" else ".3f"
             tv = r[tcol]
-            cells += ["withheld" if r["withheld"] else num(tv, "g"), num(r[col], f),
+            cells += [num(tv, "g"), num(r[col], f),
                       _signed(r[f"diff_{col}"], f) if r[f"diff_{col}"] is not None else "-"]
             if rel:
                 key = f"rel_diff_{col.rsplit('_', 1)[0]}_pct"
@@ -252,10 +252,7 @@ def _thesis_table_md(rows: list[dict]) -> str:
 def _tuned_md(tuned: list[dict]) -> str:
     rows = []
     for r in tuned:
-        if r.get("thesis_withheld"):
-            tb = "withheld"
-            ti = "-"
-        elif r["thesis_T2_lo"] is not None:
+        if r["thesis_T2_lo"] is not None:
             tb = (f"{r['thesis_T2_lo']:g} ({r['thesis_ytravel_lo_mm']:+g}) .. "
                   f"{r['thesis_T2_hi']:g} ({r['thesis_ytravel_hi_mm']:+g})")
             ti = f"{r['thesis_T2_interp']:.0f}"
@@ -335,8 +332,8 @@ def render_thesis_report(study: dict, settings, meta: dict, figs, formats) -> st
           "The models are the text-faithful ones: geometry, masses and constraints as the thesis's text "
           "states them (ch. 2, 4-7), nothing fitted to the tables. Where they disagree with the printed "
           "numbers, the disagreement is reported here, not tuned away; it is several per cent in places. "
-          "Rows whose results the thesis withholds (Table 7.2, Table 7.3 for t_f > 10) are run and shown "
-          "without a comparison. Why the printed numbers differ from the text's model -- which discrete "
+          "The held-out rows (Table 7.2, Table 7.3 for t_f > 10: printed since 2026-12-15, never seen by the "
+          "forensic search) are compared like the others. Why the printed numbers differ from the text's model -- which discrete "
           "implementation choices of the original program reproduce them -- is the subject of "
           "`python -m beetleleg_gen.forensics` (`make forensics`: out/forensics/forensics.md).", ""]
     L += _headline(stats)
@@ -351,7 +348,7 @@ def render_thesis_report(study: dict, settings, meta: dict, figs, formats) -> st
     for table, rows in study["tables"].items():
         title = {"6.1": "two-link model, the 9 initial positions",
                  "7.1": "three-link model, the original 9 initial positions",
-                 "7.2": "three-link model, the additional positions (thesis results withheld)",
+                 "7.2": "three-link model, the additional positions (held-out rows, printed since 2026-12-15)",
                  "7.3": "three-link model, (6, 8), T2 = 1400, varying friction torque t_f"}[table]
         L += [f"## Table {table}: {title}", "", _thesis_table_md(rows)]
     L += ["## Zero-ytravel torque: our tuned T2 beside the thesis's bracketing rows", "",

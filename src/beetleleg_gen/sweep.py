@@ -62,7 +62,7 @@ MAX_CASES = 2_000_000
 RUN_COLUMNS = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm",
                "stop_reason", "start_status", "steps", "hold_torque_end"]
 THESIS_COLUMNS = ["thesis_time_ms", "thesis_xtravel_mm", "thesis_ytravel_mm", "diff_time_ms", "diff_xtravel_mm",
-                  "diff_ytravel_mm", "rel_diff_time_pct", "rel_diff_xtravel_pct", "withheld", "doubtful",
+                  "diff_ytravel_mm", "rel_diff_time_pct", "rel_diff_xtravel_pct", "held_out", "doubtful",
                   "thesis_line", "thesis_note"]
 #: columns of the tuned-torque CSV
 TUNED_COLUMNS = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm",
@@ -71,7 +71,7 @@ TUNED_COLUMNS = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms"
                  "iterations", "scan_reason_changes", "hold_torque_end"]
 BRACKET_COLUMNS = ["thesis_table", "thesis_T2_lo", "thesis_ytravel_lo_mm", "thesis_T2_hi", "thesis_ytravel_hi_mm",
                    "thesis_T2_interp", "diff_T2_vs_thesis_interp", "in_thesis_bracket", "thesis_closest_T2",
-                   "thesis_closest_ytravel_mm", "thesis_withheld", "thesis_doubtful"]
+                   "thesis_closest_ytravel_mm", "thesis_held_out", "thesis_doubtful"]
 CURVE_COLUMNS = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm",
                  "stop_reason", "figures"]
 #: the thesis's figures: (model, (x, y) mm) -> {quantity: figure number}
@@ -304,7 +304,7 @@ def thesis_tuned(models, settings, step_ms, t_max_ms, progress: Progress, count:
         trs = _tuned_rows(res, "tuned", [p[1] for p in pos])
         for (table, set_, x, y), row in zip(pos, trs):
             b = report.thesis_bracket([r for r in load_rows(table) if r.set == set_])
-            withheld = all(r.withheld for r in load_rows(table) if r.set == set_)
+            held_out = all(r.held_out for r in load_rows(table) if r.set == set_)
             doubtful = any(r.doubtful for r in load_rows(table) if r.set == set_)
             row.update({
                 "thesis_table": table,
@@ -316,7 +316,7 @@ def thesis_tuned(models, settings, step_ms, t_max_ms, progress: Progress, count:
                 "in_thesis_bracket": (b["T2_lo"] <= row["T2"] <= b["T2_hi"]) if b["T2_lo"] is not None
                 and row["status"] in SOLVED else None,
                 "thesis_closest_T2": b["closest_T2"], "thesis_closest_ytravel_mm": b["closest_ytravel"],
-                "thesis_withheld": withheld, "thesis_doubtful": doubtful,
+                "thesis_held_out": held_out, "thesis_doubtful": doubtful,
             })
             rows.append(row)
     return rows
@@ -487,7 +487,7 @@ def write_thesis(out: OutputFolder, study: dict, formats, settings: TuneSettings
         if study["friction"] is not None:
             fr = study["friction"]
             fin = [r for r in fr["rows"] if math.isfinite(r["t_f"])]
-            pub = [(t.t_f, t.xtravel_mm, t.time_ms, t.ytravel_mm) for t in fr["thesis"] if not t.withheld]
+            pub = [(t.t_f, t.xtravel_mm, t.time_ms, t.ytravel_mm) for t in fr["thesis"] if t.xtravel_mm is not None]
             plots.plot_friction_series(out.path("fig_table_7_3_friction.png"),
                                        f"Table 7.3 as curves: ({fr['x_mm']:g},{fr['y_mm']:g}), T2 = {fr['T2']:g}, "
                                        "three-link", [r["t_f"] for r in fin], [r["xtravel_mm"] for r in fin],

@@ -7,15 +7,16 @@ t_f). The file's header comment gives the units (mm, ms, and g*cm^2/s^2 for
 the torques) and the thesis line of every table.
 
 The results of Table 7.2 (sets 10-17) and of Table 7.3 for t_f = 20..100
-are withheld on purpose: they are held-out validation cases. Those rows
-carry their inputs only and ``withheld=True``.
+were withheld from the thesis text until 2026-12-15 as held-out validation
+cases; they are printed since. Those rows carry ``held_out=True``: the
+forensic search chose its hypothesis without them and checks its blind
+predictions against them.
 
-The file is validated on load: an unknown field, a missing input field, a
-withheld row carrying results or a badly typed value raises ``ValueError``
-naming the row and the field.
+The file is validated on load: an unknown field, a missing input or result
+field or a badly typed value raises ``ValueError`` naming the row and the
+field.
 
-This module needs only the standard library (``tomllib``, Python >= 3.11;
-on 3.10 the ``tomli`` backport is used if installed).
+This module needs only the standard library (``tomllib``).
 
 Examples
 --------
@@ -26,8 +27,8 @@ Examples
 >>> r = rows[2]
 >>> (r.set, r.T2, r.time_ms, r.xtravel_mm, r.ytravel_mm)
 (1, 1450.0, 52.6, 12.3, 0.2)
->>> sum(published(r) for r in load_rows("7.2"))
-0
+>>> sum(r.held_out for r in load_rows("7.2")), sum(published(r) for r in load_rows("7.2"))
+(28, 28)
 """
 
 from __future__ import annotations
@@ -36,15 +37,7 @@ import functools
 import importlib.resources
 from dataclasses import dataclass
 
-try:  # Python >= 3.11
-    import tomllib as _toml
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10 only
-    try:
-        import tomli as _toml  # type: ignore[no-redef]
-    except ModuleNotFoundError as exc:
-        raise ImportError(
-            "beetleleg_gen.thesis_data needs tomllib (Python >= 3.11) or the tomli package"
-        ) from exc
+import tomllib as _toml
 
 __all__ = ["ThesisRow", "load_rows", "positions", "published"]
 
@@ -55,7 +48,7 @@ _TABLES = ("6.1", "7.1", "7.2", "7.3")
 _MODELS = ("two-link", "three-link")
 _INPUTS = ("table", "set", "model", "x_mm", "y_mm", "T2", "line")
 _RESULTS = ("time_ms", "xtravel_mm", "ytravel_mm")
-_OPTIONAL = ("t_f", "withheld", "doubtful", "note")
+_OPTIONAL = ("t_f", "held_out", "doubtful", "note")
 _FIELDS = _INPUTS + _RESULTS + _OPTIONAL
 _TABLE_FIELDS = ("title", "line", "header_line", "model", "columns_printed")
 
@@ -81,13 +74,13 @@ class ThesisRow:
         Friction torque at joint 3, g*cm^2/s^2; ``None`` for the two-link
         model.
     time_ms : float or None
-        Time of travel, ms; ``None`` when withheld or not printed.
+        Time of travel, ms; ``None`` when not printed.
     xtravel_mm, ytravel_mm : float or None
-        Travel of the centre of mass in x and y, mm; ``None`` when withheld
-        or not printed.
-    withheld : bool
-        True when the thesis's results for this row are withheld on purpose
-        (held-out validation case).
+        Travel of the centre of mass in x and y, mm; ``None`` when not printed.
+    held_out : bool
+        True for a held-out validation row: its results were withheld from
+        the thesis text until 2026-12-15, so the forensic search chose its
+        hypothesis without them.
     doubtful : bool
         True when the transcription involved a choice the text does not
         settle (see `note`).
@@ -114,7 +107,7 @@ class ThesisRow:
     time_ms: float | None
     xtravel_mm: float | None
     ytravel_mm: float | None
-    withheld: bool
+    held_out: bool
     doubtful: bool
     line: int
     note: str | None
@@ -177,7 +170,7 @@ def _make_row(i: int, raw: dict, tables: dict) -> ThesisRow:
     for key in ("x_mm", "y_mm", "T2", "t_f") + _RESULTS:
         if key in raw and not _is_number(raw[key]):
             raise fail(key, f"must be a number, got {raw[key]!r}")
-    for key in ("withheld", "doubtful"):
+    for key in ("held_out", "doubtful"):
         if key in raw and not isinstance(raw[key], bool):
             raise fail(key, f"must be true or false, got {raw[key]!r}")
     if "note" in raw and not isinstance(raw["note"], str):
@@ -188,15 +181,9 @@ def _make_row(i: int, raw: dict, tables: dict) -> ThesisRow:
     if model == "two-link" and "t_f" in raw:
         raise fail("t_f", "is given for a two-link row (no joint 3)")
 
-    withheld = raw.get("withheld", False)
-    if withheld:
-        for key in _RESULTS:
-            if key in raw:
-                raise fail(key, "is given but the row is withheld")
-    else:
-        for key in _RESULTS:
-            if key not in raw and not raw.get("note"):
-                raise fail(key, "is missing from a published row with no note explaining why")
+    for key in _RESULTS:
+        if key not in raw and not raw.get("note"):
+            raise fail(key, "is missing from a row with no note explaining why")
 
     def opt(key: str) -> float | None:
         return float(raw[key]) if key in raw else None
@@ -212,7 +199,7 @@ def _make_row(i: int, raw: dict, tables: dict) -> ThesisRow:
         time_ms=opt("time_ms"),
         xtravel_mm=opt("xtravel_mm"),
         ytravel_mm=opt("ytravel_mm"),
-        withheld=withheld,
+        held_out=raw.get("held_out", False),
         doubtful=raw.get("doubtful", False),
         line=raw["line"],
         note=raw.get("note"),
@@ -319,14 +306,15 @@ def published(row: ThesisRow) -> bool:
     Returns
     -------
     bool
-        False for withheld rows (held-out validation cases), True otherwise.
-        A published row may still lack a cell the thesis does not print
-        (Table 6.1, set 7, T2 = 1900 has no ytravel); its `note` says why.
+        True when the row has at least one printed result. Since 2026-12-15
+        every row does (the held-out rows included); a row may still lack a
+        cell the thesis does not print (Table 6.1, set 7, T2 = 1900 has no
+        ytravel); its `note` says why.
 
     Examples
     --------
     >>> from beetleleg_gen.thesis_data import load_rows, published
-    >>> [(r.t_f, published(r)) for r in load_rows("7.3")][:2]
-    [(10.0, True), (20.0, False)]
+    >>> [(r.t_f, published(r), r.held_out) for r in load_rows("7.3")][:2]
+    [(10.0, True, False), (20.0, True, True)]
     """
-    return not row.withheld
+    return any(getattr(row, c) is not None for c in _RESULTS)
