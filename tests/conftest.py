@@ -1,15 +1,18 @@
-"""Shared fixtures: the repository root and the derived equations (derived once per session)."""
+"""Shared fixtures: the repository root and the derived equations (derived once per session).
+
+Tiers: ``tests/derivation`` (spec -> sympy -> generated code), ``tests/runtime`` (kernels, runs,
+batch, tuning, CLIs), ``tests/studies`` (sweep, audit, forensics, bench, thesis data). Tests that
+take more than a few seconds are marked ``slow``; ``make test-fast`` leaves them out.
+Plain helpers (no fixtures) are in ``tests/helpers.py``.
+"""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.helpers import ROOT
 
 
 @pytest.fixture(scope="session")
@@ -28,11 +31,3 @@ def eoms():
         spec = load_spec(path)
         out[spec.name] = EquationsOfMotion.from_spec(spec)
     return out
-
-
-def run_cli(*args, env=None, cwd=None):
-    """Run ``python *args`` in a subprocess; return the CompletedProcess (text)."""
-    e = dict(os.environ)
-    e.update(env or {})
-    return subprocess.run([sys.executable, *args], capture_output=True, text=True, env=e,
-                          cwd=cwd or ROOT, timeout=600)

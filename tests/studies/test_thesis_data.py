@@ -10,27 +10,20 @@ from __future__ import annotations
 import ast
 import dataclasses
 import doctest
-import importlib.util
 import itertools
-import os
 import sys
 import tomllib
 from pathlib import Path
 
 import pytest
 
-_ROOT = Path(__file__).resolve().parents[1]
-if importlib.util.find_spec("beetleleg_gen") is None:
-    sys.path.insert(0, str(_ROOT / "src"))
 
-from beetleleg_gen import thesis_data  # noqa: E402
-from beetleleg_gen.thesis_data import ThesisRow, load_rows, positions, published  # noqa: E402
+from beetleleg_gen import thesis_data
+from beetleleg_gen.thesis_data import ThesisRow, load_rows, positions, published
+from tests.helpers import require_thesis
 
 DATA = Path(thesis_data.__file__).resolve().parent / "data" / "thesis_tables.toml"
-#: the thesis text: $BEETLELEG_THESIS_TXT, else shared/thesis/thesis.txt beside the checkout
-THESIS_CANDIDATES = [Path(p) for p in [os.environ.get("BEETLELEG_THESIS_TXT")] if p] + [
-    _ROOT.parent / "shared" / "thesis" / "thesis.txt",
-]
+
 
 # Rows per set, counted from the OCR text (number of T2 values per set line).
 ROWS_PER_SET = {
@@ -213,9 +206,7 @@ def test_trend_breaks_are_exactly_the_noted_ones():
 
 def test_against_the_ocr_text():
     """Every cell equals the OCR's printed value, paired in printed order."""
-    path = next((p for p in THESIS_CANDIDATES if p.is_file()), None)
-    if path is None:
-        pytest.skip("thesis.txt not available")
+    path = require_thesis()
     lines = path.read_text(encoding="utf-8").splitlines()
     for t in ("6.1", "7.1"):
         for s, g in _by_set(t).items():

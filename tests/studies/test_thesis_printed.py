@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
+from tests.helpers import require_thesis
 from derive.thesis import (KINDS, SYMBOLS, VERDICTS, PrintedItem, by_id,
                            load_printed, parse)
 
-THESIS = Path(__file__).resolve().parents[2] / "shared" / "thesis" / "thesis.txt"
 
 ITEMS = load_printed()
 BY_ID = by_id(ITEMS)
@@ -155,9 +155,7 @@ def _tokens(item: PrintedItem) -> set[str]:
 
 @pytest.fixture(scope="module")
 def thesis_lines():
-    if not THESIS.exists():
-        pytest.skip(f"thesis text not found at {THESIS}")
-    return THESIS.read_text(encoding="utf-8").splitlines()
+    return require_thesis().read_text(encoding="utf-8").splitlines()
 
 
 @pytest.mark.parametrize("item", ITEMS, ids=_ids(ITEMS))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from derive.spec import SpecError, load_spec, model_paths, parse_spec, MODELS_DIR
-from tests.conftest import run_cli
+from tests.helpers import run_cli
 
 TWO = (MODELS_DIR / "two_link.toml").read_text()
 

@@ -11,7 +11,7 @@ import pytest
 
 from beetleleg_gen import sweep
 from beetleleg_gen.cli import run_cli as run_in_process
-from tests.conftest import run_cli
+from tests.helpers import run_cli
 
 REQUIRED = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm",
             "stop_reason"]

@@ -8,7 +8,7 @@ import re
 import pytest
 
 from derive.codegen import GENERATED_DIR, render_all
-from tests.conftest import run_cli
+from tests.helpers import run_cli
 
 
 @pytest.fixture(scope="module")
