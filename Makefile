@@ -22,11 +22,11 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 derive: $(STAMP)
-	$(PY) -m derive
+	$(PY) -m beetleleg_gen.derive
 	$(PY) -m beetleleg_gen.warm
 
 derive-check: $(STAMP)
-	$(PY) -m derive --check
+	$(PY) -m beetleleg_gen.derive --check
 
 sweep: $(STAMP)
 	$(PY) -m beetleleg_gen.sweep --out $(OUT)/sweep

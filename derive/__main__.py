@@ -1,4 +1,4 @@
-"""``python -m derive``: regenerate generated/ from derive/models/*.toml.
+"""``python -m beetleleg_gen.derive``: regenerate generated/ from derive/models/*.toml.
 
 Exit status 0 on success; a malformed spec prints one line and exits 2.
 """
@@ -9,12 +9,12 @@ import argparse
 import sys
 import time
 
-from derive.codegen import GENERATED_DIR, render_all, write_generated
-from derive.spec import SpecError, load_spec, model_paths
+from beetleleg_gen.derive.codegen import GENERATED_DIR, render_all, write_generated
+from beetleleg_gen.derive.spec import SpecError, load_spec, model_paths
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m derive", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m beetleleg_gen.derive", description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if generated/ differs from a fresh generation")
     ap.add_argument("specs", nargs="*", help="spec files (default: derive/models/*.toml)")

@@ -36,7 +36,7 @@ coefficient values substituted.
 
 Examples
 --------
->>> from derive.audit import run_audit
+>>> from beetleleg_gen.derive.audit import run_audit
 >>> result = run_audit()                                   # doctest: +SKIP
 >>> result["counts"]["correct"] > 150                      # doctest: +SKIP
 True
@@ -52,9 +52,9 @@ import random
 
 import sympy as sp
 
-from derive.equations import EquationsOfMotion
-from derive.spec import MODELS_DIR, load_spec
-from derive.thesis import SYMBOLS, PrintedItem, load_printed
+from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.spec import MODELS_DIR, load_spec
+from beetleleg_gen.derive.thesis import SYMBOLS, PrintedItem, load_printed
 
 __all__ = [
     "ENGINE_VERDICTS",

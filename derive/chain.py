@@ -10,7 +10,7 @@ so energies are in erg and torques in dyne*cm (g*cm^2/s^2).
 
 Examples
 --------
->>> from derive.spec import load_spec, MODELS_DIR
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 >>> ch = Chain(load_spec(MODELS_DIR / "two_link.toml"))
 >>> ch.joint_positions[2][0]
 l1*cos(theta1) - l2*cos(theta1 + theta2)
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive.spec import Spec
+from beetleleg_gen.derive.spec import Spec
 
 __all__ = ["Chain", "Parameter"]
 

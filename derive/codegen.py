@@ -9,7 +9,7 @@ the operation count of each kernel.
 
 Examples
 --------
->>> from derive.spec import load_spec, MODELS_DIR
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 >>> src = render_model(load_spec(MODELS_DIR / "two_link.toml"))
 >>> src.splitlines()[1]
 'GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.'
@@ -25,9 +25,9 @@ from pathlib import Path
 import jinja2
 import sympy as sp
 
-from derive.equations import EquationsOfMotion
-from derive.printer import NumbaPrinter, TrigBasis
-from derive.spec import Spec, load_spec, model_paths
+from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
+from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
 
 __all__ = [
     "CodegenConfig",

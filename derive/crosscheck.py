@@ -3,13 +3,13 @@
 :func:`mechanics_equations` builds the same chain with
 ``sympy.physics.mechanics`` (reference frames, points, particles, joint torques
 as frame loads) and takes its equations with ``LagrangesMethod``; it shares
-nothing with :mod:`derive.chain` but the spec. :func:`structural_checks`
+nothing with :mod:`beetleleg_gen.derive.chain` but the spec. :func:`structural_checks`
 verifies properties any correct mass matrix, velocity and gravity terms have.
 
 Examples
 --------
->>> from derive.spec import load_spec, MODELS_DIR
->>> from derive.equations import EquationsOfMotion
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
+>>> from beetleleg_gen.derive.equations import EquationsOfMotion
 >>> eom = EquationsOfMotion.from_spec(load_spec(MODELS_DIR / "two_link.toml"))
 >>> compare_with_mechanics(eom)
 {'mass_matrix': True, 'forcing': True}
@@ -20,7 +20,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics import mechanics as me
 
-from derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.equations import EquationsOfMotion
 
 __all__ = ["mechanics_equations", "compare_with_mechanics", "structural_checks"]
 

@@ -15,7 +15,7 @@ the reduced equations -- and the torque needed to hold it (thesis A.4).
 
 Examples
 --------
->>> from derive.spec import load_spec, MODELS_DIR
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 >>> eom = EquationsOfMotion.from_spec(load_spec(MODELS_DIR / "two_link.toml"))
 >>> eom.M[1, 1]
 l2**2*m2
@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.chain import Chain
-from derive.spec import Spec
+from beetleleg_gen.derive.chain import Chain
+from beetleleg_gen.derive.spec import Spec
 
 __all__ = ["EquationsOfMotion", "InitialPose"]
 

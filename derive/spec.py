@@ -6,11 +6,11 @@ links (lengths) and its point masses (which link, where along it). This module
 reads and validates it into plain frozen dataclasses; nothing here knows sympy.
 
 Units: lengths in the file are in mm, masses in g, gravity in cm/s^2. The
-dataclasses keep the file's units; :mod:`derive.chain` converts to cgs.
+dataclasses keep the file's units; :mod:`beetleleg_gen.derive.chain` converts to cgs.
 
 Examples
 --------
->>> from derive.spec import load_spec, MODELS_DIR
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 >>> spec = load_spec(MODELS_DIR / "two_link.toml")
 >>> spec.name, [j.mode for j in spec.joints], spec.links[1].length_mm
 ('two-link', ['free', 'driven'], 11.9)

@@ -23,8 +23,8 @@ def root() -> Path:
 @pytest.fixture(scope="session")
 def eoms():
     """``{model name: EquationsOfMotion}`` for the shipped specs."""
-    from derive.equations import EquationsOfMotion
-    from derive.spec import load_spec, model_paths
+    from beetleleg_gen.derive.equations import EquationsOfMotion
+    from beetleleg_gen.derive.spec import load_spec, model_paths
 
     out = {}
     for path in model_paths():

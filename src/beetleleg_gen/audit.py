@@ -4,7 +4,7 @@ Writes ``audit.md`` (for a reader holding the thesis: counts by verdict, the
 mass-placement finding, the structural checks, then one section per printed
 item) and ``audit.json`` (the same content; sorted keys, no timestamps) into
 ``--out`` (default ``out/audit``), atomically (:class:`~beetleleg_gen.output.OutputFolder`).
-The engine is :mod:`derive.audit`.
+The engine is :mod:`beetleleg_gen.derive.audit`.
 
 Examples
 --------
@@ -178,7 +178,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     folder = OutputFolder(args.out)          # checks --out before the (slow) audit
     with folder:
-        from derive.audit import run_audit
+        from beetleleg_gen.derive.audit import run_audit
         result = run_audit()
         result["consequences"] = consequences()
         folder.write_text("audit.md", render_markdown(result))

@@ -617,8 +617,8 @@ class Lambdified:
 
         if str(REPO) not in sys.path:
             sys.path.insert(0, str(REPO))
-        from derive.equations import EquationsOfMotion
-        from derive.spec import load_spec
+        from beetleleg_gen.derive.equations import EquationsOfMotion
+        from beetleleg_gen.derive.spec import load_spec
 
         eom = EquationsOfMotion.from_spec(load_spec(REPO / model.module.SPEC_PATH))
         ch = eom.chain
@@ -869,9 +869,9 @@ def one_time_costs(quick: bool) -> dict:
         out["derive"] = {"skipped_because": f"no derive/ in {REPO}"}
     else:
         t0 = time.monotonic()
-        r = subprocess.run([sys.executable, "-m", "derive", "--check"], capture_output=True, text=True, cwd=REPO,
+        r = subprocess.run([sys.executable, "-m", "beetleleg_gen.derive", "--check"], capture_output=True, text=True, cwd=REPO,
                            timeout=900)
-        out["derive"] = {"command": "python -m derive --check", "wall_s": time.monotonic() - t0,
+        out["derive"] = {"command": "python -m beetleleg_gen.derive --check", "wall_s": time.monotonic() - t0,
                          "status": r.returncode, "output": (r.stdout + r.stderr).strip()[-300:],
                          "note": "renders every model from its spec (sympy derivation, printing, jinja2) and "
                                  "compares with generated/; make derive is this plus writing the files"}
@@ -1639,7 +1639,7 @@ def table(report: dict) -> str:
     if ot:
         lines += ["", "one-time costs"]
         d = ot.get("derive") or {}
-        lines.append("  python -m derive --check (derive + render every model): "
+        lines.append("  python -m beetleleg_gen.derive --check (derive + render every model): "
                      + (f"{d['wall_s']:.1f} s (exit status {d['status']})" if "wall_s" in d else
                         f"skipped ({d.get('skipped_because')})"))
         lines.append(f"  python interpreter start alone: {_fmt(ot.get('python_startup_s'), '.2f')} s")

@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from derive.codegen import GENERATED_DIR, render_all
+from beetleleg_gen.derive.codegen import GENERATED_DIR, render_all
 from tests.helpers import run_cli
 
 
@@ -25,7 +25,7 @@ def test_checked_in_generated_files_are_not_stale(rendered):
 
 def test_generation_is_identical_under_another_hash_seed():
     for seed in ("0", "12345"):
-        r = run_cli("-m", "derive", "--check", env={"PYTHONHASHSEED": seed})
+        r = run_cli("-m", "beetleleg_gen.derive", "--check", env={"PYTHONHASHSEED": seed})
         assert r.returncode == 0, r.stderr
 
 
@@ -66,8 +66,8 @@ def test_rhs_computes_each_joint_sine_and_cosine_once(rendered, module, n, rhs):
 
 
 def test_changing_a_template_changes_the_inputs_hash(tmp_path, monkeypatch):
-    import derive.codegen as cg
-    from derive.spec import load_spec, MODELS_DIR
+    import beetleleg_gen.derive.codegen as cg
+    from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 
     spec = load_spec(MODELS_DIR / "two_link.toml")
     before = cg.inputs_hash(spec)

@@ -7,8 +7,8 @@ import random
 import pytest
 import sympy as sp
 
-from derive.crosscheck import compare_with_mechanics, structural_checks
-from derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.crosscheck import compare_with_mechanics, structural_checks
+from beetleleg_gen.derive.equations import EquationsOfMotion
 
 
 @pytest.mark.parametrize("model", ["two-link", "three-link"])

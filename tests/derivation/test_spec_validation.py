@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from derive.spec import SpecError, load_spec, model_paths, parse_spec, MODELS_DIR
+from beetleleg_gen.derive.spec import SpecError, load_spec, model_paths, parse_spec, MODELS_DIR
 from tests.helpers import run_cli
 
 TWO = (MODELS_DIR / "two_link.toml").read_text()
@@ -58,7 +58,7 @@ def test_joint_and_link_counts_must_match():
 def test_derive_cli_rejects_a_malformed_spec_without_traceback(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(TWO.replace("length_mm = 10.4", "length_mm = -1"))
-    r = run_cli("-m", "derive", "--check", str(bad))
+    r = run_cli("-m", "beetleleg_gen.derive", "--check", str(bad))
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "length_mm = -1" in r.stderr

@@ -7,8 +7,8 @@ import json
 
 import pytest
 
-from derive.audit import audit_items, placement_forensics, run_audit, structural_checks_printed
-from derive.thesis import load_printed
+from beetleleg_gen.derive.audit import audit_items, placement_forensics, run_audit, structural_checks_printed
+from beetleleg_gen.derive.thesis import load_printed
 
 ERRORS = {"slip", "propagates"}
 

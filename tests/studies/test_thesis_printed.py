@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 from tests.helpers import require_thesis
-from derive.thesis import (KINDS, SYMBOLS, VERDICTS, PrintedItem, by_id,
+from beetleleg_gen.derive.thesis import (KINDS, SYMBOLS, VERDICTS, PrintedItem, by_id,
                            load_printed, parse)
 
 
