@@ -25,7 +25,9 @@ from pathlib import Path
 import jinja2
 import sympy as sp
 
+from beetleleg_gen import solvers
 from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.interface import model_interface
 from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
 from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
 
@@ -94,22 +96,26 @@ class Kernel:
 
 
 #: the modules of derive/ that shape the generated code (the audit, cross-checks and CLI do not)
-GENERATOR_SOURCES = ("spec.py", "chain.py", "equations.py", "printer.py", "codegen.py")
+GENERATOR_SOURCES = ("spec.py", "chain.py", "equations.py", "interface.py", "printer.py", "codegen.py")
 
 
 def inputs_hash(spec: Spec) -> str:
     """sha256 over everything a generated file depends on.
 
     The spec's text, the templates, the derivation modules that produce the
-    code (:data:`GENERATOR_SOURCES`) and the sympy version: change any and the
-    checked-in file is stale.
+    code (:data:`GENERATOR_SOURCES`), the runtime solver sources the kernels
+    call (:func:`beetleleg_gen.solvers.source_hash`) and the sympy version:
+    change any and the checked-in file is stale.
     """
     h = hashlib.sha256()
     h.update(spec.text_sha256.encode())
     here = Path(__file__).parent
-    for path in sorted(TEMPLATE_DIR.glob("*.jinja")) + [here / name for name in GENERATOR_SOURCES]:
-        h.update(path.name.encode())
+    named = [(p.relative_to(TEMPLATE_DIR).as_posix(), p) for p in sorted(TEMPLATE_DIR.rglob("*.jinja"))]
+    named += [(name, here / name) for name in GENERATOR_SOURCES]
+    for name, path in named:
+        h.update(name.encode())
         h.update(path.read_bytes())
+    h.update(solvers.source_hash().encode())
     h.update(sp.__version__.encode())
     return h.hexdigest()
 
@@ -301,50 +307,28 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
             lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
 
     joints = spec.joints
-    stop_names = []
-    for j in joints:
-        i = joints.index(j) + 1
-        stop_names += [f"theta{i}_min", f"theta{i}_max"]
-    stop_names.append("body_height")
-    if locked is not None:
-        stop_names += [f"joint{locked + 1}_slip"] * 2
-    stops_default = []
-    for j in joints:
-        if j.limits_deg is None:
-            stops_default += [-math.inf, math.inf]
-        else:
-            stops_default += [math.radians(j.limits_deg[0]), math.radians(j.limits_deg[1])]
-    stops_default.append(spec.min_height_mm / 10.0)
-    stops_default.append(0.0)  # event mode: located inside the step
-
     return {
         "spec": spec,
         "spec_path": spec.path,
         "model_template": MODEL_TEMPLATE,
         "inputs_hash": inputs_hash(spec),
+        "solver_hash": solvers.source_hash(),
         "sympy_version": sp.__version__,
         "config": config,
+        "ifc": model_interface(spec),
         "n": n,
         "n_state": ns,
         "n_params": len(ch.params),
-        "n_stops": len(stops_default) - 1,
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],
-        "traj_rates": ["d" + j.coordinate for j in joints],
         "joint_names": [j.name for j in joints],
         "joint_modes": [j.mode for j in joints],
         "driven": [i for i, j in enumerate(joints) if j.mode == "driven"],
         "locked": -1 if locked is None else locked,
         "friction_default": (joints[locked].friction_default if locked is not None else math.nan),
-        "stop_names": stop_names,
-        "stops_default": stops_default,
-        "n_con": len(stop_names),
         "link_names": [lk.name for lk in spec.links],
         "mass_names": [m.name for m in spec.masses],
         "kernels": kernels,
-        "run_modes": ["free"] + (["locked"] if locked is not None else []),
-        "repr": _literal,
-        "has_friction": locked is not None,
     }
 
 
@@ -359,6 +343,20 @@ def _literal(x) -> str:
     return repr(x)
 
 
+def _docstring_text(text) -> str:
+    """``text`` made safe inside a triple-quoted docstring: backslashes and quotes escaped,
+    control characters as escapes (it renders as the text; it can never close the string)."""
+    out = []
+    for ch in str(text):
+        if ch in '\\"':
+            out.append("\\" + ch)
+        elif ch.isprintable():
+            out.append(ch)
+        else:
+            out.append(ch.encode("unicode_escape").decode("ascii"))
+    return "".join(out)
+
+
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
@@ -369,6 +367,7 @@ def _environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["py"] = _literal
+    env.filters["doc"] = _docstring_text
     env.filters["pytuple"] = lambda xs: "(" + "".join(_literal(x) + ", " for x in xs).rstrip(" ") + ")" \
         if len(xs) == 1 else "(" + ", ".join(_literal(x) for x in xs) + ")"
     return env

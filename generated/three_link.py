@@ -2,8 +2,8 @@
 GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
-Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 d6e05c483e9a1286412b903c979d5bef52e4cba07a10efcc9a2e421279b8f337 (spec, templates, derive generator modules, sympy 1.14.0)
+Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
+Inputs:    sha256 86f8a414b0b7b9d8636bbfccd214b7b3ce6fda3620e2523e27aa3c11b38d913f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -12,9 +12,12 @@ Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
 State y (length 6): [theta1, theta2, theta3, dtheta1, dtheta2, dtheta3]
 Parameters p: [l1_cm, l2_cm, l3_cm, m1_g, m2_g, m3_g, g_cm_s2]
 Torques tau (length 3): applied torque on each joint's coordinate.
-Stop constraints (STOP_REASONS[1:]): theta1_min, theta1_max, theta2_min, theta2_max, theta3_min, theta3_max, body_height, joint3_slip, joint3_slip.
-Batch kernels (initial_states, run_batch_*, tune_*) loop over cases with numba
-prange, each case running the single-case kernel on its own buffers.
+Run modes (argument `mode`): free = MODE_FREE, locked = MODE_LOCKED.
+
+Sections: the interface (named layouts of every kernel array), the model's
+algebra (from the symbolic derivation), then the solver kernels instantiated
+for it (RK4 step, in-step event location, run loop, batch, tuner). Solver code
+that does not depend on the model is in beetleleg_gen.solvers.
 """
 
 import math
@@ -22,11 +25,21 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from beetleleg_gen.solvers import roots, tuning
+from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the interface of this module
+    AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE, EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES,
+    N_AUX, N_OUT, N_TUNE, OUT_FIELDS, OUT_HOLD_TORQUE_END, OUT_REASON, OUT_ROWS, OUT_STEPS, OUT_T_END_S,
+    OUT_X_END_CM, OUT_X_START_CM, OUT_Y_END_CM, OUT_Y_START_CM, REASON_NONE, SOLVED, TUNE_FIELDS, TUNE_RUN_OUT,
+    TUNE_RUNS, TUNE_STATUS)
+
+# ==== Interface: the named layouts of this module's kernel arrays ============================
 MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'd6e05c483e9a1286412b903c979d5bef52e4cba07a10efcc9a2e421279b8f337'
+INPUTS_SHA256 = '86f8a414b0b7b9d8636bbfccd214b7b3ce6fda3620e2523e27aa3c11b38d913f'
+#: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
+SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -35,38 +48,87 @@ COORDINATES = ('theta1', 'theta2', 'theta3')
 JOINT_MODES = ('free', 'driven', 'friction')
 LINK_NAMES = ('tibia', 'femur', 'body')
 MASS_NAMES = ('tibia', 'femur', 'body')
-#: joints driven by a constant torque
+#: joints driven by a torque given per run
 DRIVEN_JOINTS = (1,)
 #: joint held by Coulomb friction (-1: none) and its default t_f (dyne*cm)
 FRICTION_JOINT = 2
 FRICTION_DEFAULT = 10.0
 
+#: parameters p, cgs (lengths cm, masses g, gravity cm/s^2)
 PARAM_NAMES = ('l1_cm', 'l2_cm', 'l3_cm', 'm1_g', 'm2_g', 'm3_g', 'g_cm_s2')
 PARAM_DOCS = ('length of link 1 (tibia), cm', 'length of link 2 (femur), cm', 'length of link 3 (body), cm', 'point mass 1 (tibia), g', 'point mass 2 (femur), g', 'point mass 3 (body), g', 'gravitational acceleration, cm/s^2')
 DEFAULT_PARAMS = np.array((1.04, 1.19, 0.22, 0.01, 0.01, 1.1, 981.0))
 
-#: stop settings: [low, high] of each joint angle (rad; -inf/inf: none), the body's minimum
-#: height (cm), then the event mode (0: stop located inside the step, 1: last grid point
-#: inside the limits, 2: first grid point past them)
-STOPS = np.array((0.0, 3.141592653589793, 0.0, 3.141592653589793, -math.inf, math.inf, 0.0, 0.0))
-EVENT_MODE_INDEX = 7
-EVENT_MODES = ("located", "grid_before", "grid_after")
-STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'theta3_min', 'theta3_max', 'body_height', 'joint3_slip', 'joint3_slip', 'max_time')
+#: run modes: the right-hand side a run integrates
 RUN_MODES = ('free', 'locked')
-#: the fields run_*() writes to `out`
-OUT_FIELDS = ("reason", "t_end_s", "x_start_cm", "y_start_cm", "x_end_cm", "y_end_cm", "steps", "rows", "hold_torque_end")
-#: the columns run_*() writes to `traj`
-TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'theta3', 'dtheta1', 'dtheta2', 'dtheta3', 'body_x_cm', 'body_y_cm', 'hold_torque')
-N_AUX = 3
+MODE_FREE = 0
+MODE_LOCKED = 1
+
+#: a run's settings array: joint-angle limits (rad; -inf/inf: none), the body's minimum height
+#: (cm), the event mode (an index into EVENT_MODES)
+SETTINGS_FIELDS = ('theta1_low_rad', 'theta1_high_rad', 'theta2_low_rad', 'theta2_high_rad', 'theta3_low_rad', 'theta3_high_rad', 'min_height_cm', 'event_mode')
+S_THETA1_LOW_RAD = 0
+S_THETA1_HIGH_RAD = 1
+S_THETA2_LOW_RAD = 2
+S_THETA2_HIGH_RAD = 3
+S_THETA3_LOW_RAD = 4
+S_THETA3_HIGH_RAD = 5
+S_MIN_HEIGHT_CM = 6
+S_EVENT_MODE = 7
+N_SETTINGS = 8
+N_LIMIT_SETTINGS = 7
+DEFAULT_SETTINGS = np.array((0.0, 3.141592653589793, 0.0, 3.141592653589793, -math.inf, math.inf, 0.0, 0.0))
+
+#: stop constraints, in the order _constraints returns them: (name, kind, joint, side); kind is
+#: joint_limit (bound in SETTINGS), height (SETTINGS), hold_torque (bound +-t_f, dyne*cm)
+STOP_TABLE = (
+    ('theta1_min', 'joint_limit', 0, 'low'),
+    ('theta1_max', 'joint_limit', 0, 'high'),
+    ('theta2_min', 'joint_limit', 1, 'low'),
+    ('theta2_max', 'joint_limit', 1, 'high'),
+    ('theta3_min', 'joint_limit', 2, 'low'),
+    ('theta3_max', 'joint_limit', 2, 'high'),
+    ('body_height', 'height', -1, 'low'),
+    ('joint3_slip', 'hold_torque', 2, 'high'),
+    ('joint3_slip', 'hold_torque', 2, 'low'),
+)
 N_CON = 9
+#: OUT_REASON codes: none (not stopped), STOP_TABLE[c] as code REASON_FIRST_STOP + c, max_time
+STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'theta3_min', 'theta3_max', 'body_height', 'joint3_slip', 'joint3_slip', 'max_time')
+REASON_FIRST_STOP = 1
+REASON_MAX_TIME = 10
+
+#: the columns run() records per step in `traj` (s, rad, rad/s, cm, dyne*cm)
+TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'theta3', 'dtheta1', 'dtheta2', 'dtheta3', 'body_x_cm', 'body_y_cm', 'hold_torque')
+TRAJ_T_S = 0
+TRAJ_THETA1 = 1
+TRAJ_THETA2 = 2
+TRAJ_THETA3 = 3
+TRAJ_DTHETA1 = 4
+TRAJ_DTHETA2 = 5
+TRAJ_DTHETA3 = 6
+TRAJ_BODY_X_CM = 7
+TRAJ_BODY_Y_CM = 8
+TRAJ_HOLD_TORQUE = 9
+TRAJ_STATE = TRAJ_THETA1
+N_TRAJ = 10
+
 #: status codes of initial_states(): why a body position gives no starting pose
-INIT_STATUS = ("ok", "unreachable", "theta1_limit", "theta2_limit", "theta3_limit", "below_ground")
-#: status codes of tune_*(): ok (|ytravel| <= tol), no_bracket (no sign change on the grid),
-#: jump (ytravel changes sign between torques a few ulps apart: no zero), t2_tol (converged
-#: on T2 only), maxiter, nan (a run gave a non-finite ytravel)
-TUNE_STATUS = ("ok", "no_bracket", "jump", "t2_tol", "maxiter", "nan")
-#: the fields tune_*() writes per position, then OUT_FIELDS of the run at T2
-TUNE_FIELDS = ("status", "T2", "T2_lo", "T2_hi", "ytravel_lo_mm", "ytravel_hi_mm", "reason_lo", "reason_hi", "T2_closest", "ytravel_closest_mm", "T2_stops_at_start", "runs", "iterations", "scan_reason_changes") + OUT_FIELDS
+INIT_STATUS = ('ok', 'unreachable', 'theta1_limit', 'theta2_limit', 'theta3_limit', 'below_ground')
+INIT_OK = 0
+INIT_UNREACHABLE = 1
+INIT_THETA1_LIMIT = 2
+INIT_THETA2_LIMIT = 3
+INIT_THETA3_LIMIT = 4
+INIT_BELOW_GROUND = 5
+
+#: solver constants (beetleleg_gen.derive.codegen.CodegenConfig)
+EVENT_XTOL_S = 1e-14
+EVENT_MAXITER = 200
+BATCH_LANES = 64
+
+
+# ==== Model algebra: the symbolic derivation, printed ========================================
 
 
 @njit(cache=True, fastmath=False)
@@ -521,394 +583,185 @@ def _deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
 
 
 @njit(cache=True, fastmath=False, inline='always')
-def _constraints(s, x, L, t_f):
-    """Stop-constraint values for state tuple s, aux tuple x, limits L (a run stops when one is <= 0)."""
-    return (s[0] - L[0], L[1] - s[0], s[1] - L[2], L[3] - s[1], s[2] - L[4], L[5] - s[2], x[2] - L[6], t_f - x[0], t_f + x[0],)
-
-
-@njit(cache=True, fastmath=False)
-def constraints(y, aux, stops, t_f, out):
-    """Stop-constraint values (a run stops when one reaches <= 0), in STOP_REASONS[1:] order."""
-    g = _constraints((y[0], y[1], y[2], y[3], y[4], y[5],), (aux[0], aux[1], aux[2]), (stops[0], stops[1], stops[2], stops[3], stops[4], stops[5], stops[6],), t_f)
-    for c in range(9):
-        out[c] = g[c]
-
-
-@njit(cache=True, fastmath=False, inline='always')
-def _record(traj, row, t, s, x):
-    traj[row, 0] = t
-    traj[row, 1] = s[0]
-    traj[row, 2] = s[1]
-    traj[row, 3] = s[2]
-    traj[row, 4] = s[3]
-    traj[row, 5] = s[4]
-    traj[row, 6] = s[5]
-    traj[row, 7] = x[1]
-    traj[row, 8] = x[2]
-    traj[row, 9] = x[0]
-
-
-@njit(cache=True, fastmath=False)
-def eval_free(y, p, tau, dy, aux):
-    """Array form of _deriv_free: dy = f(y) for parameters p and torques tau; aux as there."""
-    d, x = _deriv_free(y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
-    dy[0] = d[0]
-    dy[1] = d[1]
-    dy[2] = d[2]
-    dy[3] = d[3]
-    dy[4] = d[4]
-    dy[5] = d[5]
-    aux[0] = x[0]
-    aux[1] = x[1]
-    aux[2] = x[2]
-
-
-@njit(cache=True, fastmath=False, inline='always')
-def _step_free(s, k1, h, P, T):
-    """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given."""
-    hh = 0.5 * h
-    k2, x = _deriv_free(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv_free(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv_free(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
-    h6 = h / 6.0
-    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
-
-
-@njit(cache=True, fastmath=False)
-def _deriv_free_call(u0, u1, u2, u3, u4, u5, P, T):
-    """_deriv_free out of line: for the paths a run takes once (start, located stop), so that only
-    the step loop carries inlined copies of the right-hand side (compile time)."""
+def _deriv(mode, u0, u1, u2, u3, u4, u5, P, T):
+    """The right-hand side of run mode `mode`: (dy/dt, aux) as _deriv_<mode>."""
+    if mode == MODE_LOCKED:
+        return _deriv_locked(u0, u1, u2, u3, u4, u5, P, T)
     return _deriv_free(u0, u1, u2, u3, u4, u5, P, T)
 
 
 @njit(cache=True, fastmath=False)
-def _step_free_call(s, k1, h, P, T):
-    """_step_free out of line, its slopes by _deriv_free_call (same arithmetic, same bits)."""
-    hh = 0.5 * h
-    k2, x = _deriv_free_call(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv_free_call(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv_free_call(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
-    h6 = h / 6.0
-    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
-
-
-@njit(cache=True, fastmath=False)
-def rk4_step_free(y, h, p, tau):
-    """One RK4 step of size h (s) from state y with the free right-hand side (returns a new array)."""
-    P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
-    T = (tau[0], tau[1], tau[2],)
-    s = (y[0], y[1], y[2], y[3], y[4], y[5],)
-    k1, x = _deriv_free(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-    sn = _step_free(s, k1, h, P, T)
-    out = np.empty(6)
-    out[0] = sn[0]
-    out[1] = sn[1]
-    out[2] = sn[2]
-    out[3] = sn[3]
-    out[4] = sn[4]
-    out[5] = sn[5]
-    return out
-
-
-@njit(cache=True, fastmath=False)
-def rhs_free(t, y, p, tau):
-    """dy/dt of the free system (allocating; for scipy's solve_ivp and tests)."""
-    dy = np.empty(6)
-    aux = np.empty(3)
-    eval_free(y, p, tau, dy, aux)
-    return dy
-
-
-@njit(cache=True, fastmath=False)
-def _locate_free(k, s, k1, h, ga, gb, P, T, L, t_f):
-    """Time tau in (0, h] at which stop constraint k reaches zero inside the step.
-
-    Illinois (modified regula falsi) on g_k(RK4(s, tau)), bracketed by
-    g_k(s) = ga > 0 and g_k(RK4(s, h)) = gb <= 0. Returns the smallest tau found
-    with g_k <= 0, within 1e-14 s of the root.
-    """
-    a = 0.0
-    b = h
-    fa = ga
-    fb = gb
-    side = 0
-    for _ in range(200):
-        if b - a <= 1e-14:
-            break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not (c > a and c < b):
-            c = 0.5 * (a + b)
-        sc = _step_free_call(s, k1, c, P, T)
-        kc, xc = _deriv_free_call(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
-        fc = _constraints(sc, xc, L, t_f)[k]
-        if fc <= 0.0:
-            b = c
-            fb = fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a = c
-            fa = fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-    return b
-
-
-@njit(cache=True, fastmath=False)
-def run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
-    """Integrate the free system from y0 with fixed RK4 step h (s) until a stop constraint fires.
-
-    Parameters: p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction torque
-    (dyne*cm; inf never slips), stops (STOPS layout, rad and cm), h and t_max (s),
-    traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
-    (stops[EVENT_MODE_INDEX] = 0) the stop is located inside the last step by
-    root finding, not rounded to the grid; mode 1 ends on the last grid point
-    inside the limits, mode 2 on the first grid point past them (as a program
-    that checks its constraints only after each step would).
-
-    The state, its slope and the constraint values live in registers (tuples):
-    each step evaluates the right-hand side four times, the fourth also being
-    the next step's first stage.
-
-    Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
-    """
-    P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
-    T = (tau[0], tau[1], tau[2],)
-    L = (stops[0], stops[1], stops[2], stops[3], stops[4], stops[5], stops[6],)
-    event_mode = int(stops[EVENT_MODE_INDEX])
-    s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
-    k1, x = _deriv_free_call(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-    g = _constraints(s, x, L, t_f)
-    x_start = x[1]
-    y_start = x[2]
-    rows = traj.shape[0]
-    nrow = 0
-    if rows > 0:
-        _record(traj, 0, 0.0, s, x)
-        nrow = 1
-    reason = 0
-    for c in range(9):
-        if g[c] <= 0.0:
-            reason = c + 1
-            break
-    t_end = 0.0
-    steps = 0
-    if reason == 0:
-        nmax = int(math.ceil(t_max / h))
-        reason = 10
-        for step in range(nmax):
-            sn = _step_free(s, k1, h, P, T)
-            k1n, xn = _deriv_free(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
-            gn = _constraints(sn, xn, L, t_f)
-            if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:
-                s = sn
-                k1 = k1n
-                g = gn
-                x = xn
-                steps = step + 1
-                t_end = steps * h
-                if nrow < rows:
-                    _record(traj, nrow, t_end, s, x)
-                    nrow += 1
-                continue
-            # a constraint was crossed inside this step
-            hit = -1
-            best = h
-            for c in range(9):
-                if gn[c] <= 0.0:
-                    tc = _locate_free(c, s, k1, h, g[c], gn[c], P, T, L, t_f)
-                    if hit < 0 or tc < best:
-                        best = tc
-                        hit = c
-            reason = hit + 1
-            if event_mode == 1:
-                # the last grid point still inside the limits
-                t_end = step * h
-                steps = step
-                break
-            if event_mode == 0 and best < h:
-                sn = _step_free_call(s, k1, best, P, T)
-                k1n, xn = _deriv_free_call(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
-            t_end = step * h + (best if event_mode == 0 else h)
-            steps = step + 1
-            s = sn
-            x = xn
-            if nrow < rows:
-                _record(traj, nrow, t_end, s, x)
-                nrow += 1
-            break
-    y_end[0] = s[0]
-    y_end[1] = s[1]
-    y_end[2] = s[2]
-    y_end[3] = s[3]
-    y_end[4] = s[4]
-    y_end[5] = s[5]
-    out[0] = reason
-    out[1] = t_end
-    out[2] = x_start
-    out[3] = y_start
-    out[4] = x[1]
-    out[5] = x[2]
-    out[6] = steps
-    out[7] = nrow
-    out[8] = x[0]
-
-
-@njit(cache=True, fastmath=False)
-def eval_locked(y, p, tau, dy, aux):
-    """Array form of _deriv_locked: dy = f(y) for parameters p and torques tau; aux as there."""
-    d, x = _deriv_locked(y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
-    dy[0] = d[0]
-    dy[1] = d[1]
-    dy[2] = d[2]
-    dy[3] = d[3]
-    dy[4] = d[4]
-    dy[5] = d[5]
-    aux[0] = x[0]
-    aux[1] = x[1]
-    aux[2] = x[2]
+def _deriv_call(mode, u0, u1, u2, u3, u4, u5, P, T):
+    """_deriv out of line: for the paths a run takes once (start, located stop), so that only
+    the step loop carries inlined copies of the right-hand side (compile time)."""
+    return _deriv(mode, u0, u1, u2, u3, u4, u5, P, T)
 
 
 @njit(cache=True, fastmath=False, inline='always')
-def _step_locked(s, k1, h, P, T):
+def _constraints(s, x, L, t_f):
+    """Stop-constraint values (STOP_TABLE order) for state tuple s, aux tuple x, limit settings L and
+    friction torque t_f (dyne*cm): a run stops when one is <= 0."""
+    return (
+        s[0] - L[S_THETA1_LOW_RAD],
+        L[S_THETA1_HIGH_RAD] - s[0],
+        s[1] - L[S_THETA2_LOW_RAD],
+        L[S_THETA2_HIGH_RAD] - s[1],
+        s[2] - L[S_THETA3_LOW_RAD],
+        L[S_THETA3_HIGH_RAD] - s[2],
+        x[AUX_BODY_Y_CM] - L[S_MIN_HEIGHT_CM],
+        t_f - x[AUX_HOLD_TORQUE],
+        t_f + x[AUX_HOLD_TORQUE],
+    )
+
+
+@njit(cache=True, fastmath=False)
+def constraints(y, aux, settings, t_f, out):
+    """Array form of _constraints: out[c] for each row c of STOP_TABLE."""
+    g = _constraints((y[0], y[1], y[2], y[3], y[4], y[5],), (aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM]),
+                     (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], ), t_f)
+    for c in range(N_CON):
+        out[c] = g[c]
+
+
+# ==== Solver kernels, instantiated for this model ============================================
+
+
+@njit(cache=True, fastmath=False, inline='always')
+def _rk4(mode, s, k1, h, P, T):
     """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given."""
     hh = 0.5 * h
-    k2, x = _deriv_locked(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv_locked(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv_locked(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+    k2, x = _deriv(mode, s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
+    k3, x = _deriv(mode, s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
+    k4, x = _deriv(mode, s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
     h6 = h / 6.0
     return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
 
 
 @njit(cache=True, fastmath=False)
-def _deriv_locked_call(u0, u1, u2, u3, u4, u5, P, T):
-    """_deriv_locked out of line: for the paths a run takes once (start, located stop), so that only
-    the step loop carries inlined copies of the right-hand side (compile time)."""
-    return _deriv_locked(u0, u1, u2, u3, u4, u5, P, T)
-
-
-@njit(cache=True, fastmath=False)
-def _step_locked_call(s, k1, h, P, T):
-    """_step_locked out of line, its slopes by _deriv_locked_call (same arithmetic, same bits)."""
+def _rk4_call(mode, s, k1, h, P, T):
+    """_rk4 out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
     hh = 0.5 * h
-    k2, x = _deriv_locked_call(s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv_locked_call(s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv_locked_call(s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+    k2, x = _deriv_call(mode, s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
+    k3, x = _deriv_call(mode, s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
+    k4, x = _deriv_call(mode, s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
     h6 = h / 6.0
     return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
 
 
 @njit(cache=True, fastmath=False)
-def rk4_step_locked(y, h, p, tau):
-    """One RK4 step of size h (s) from state y with the locked right-hand side (returns a new array)."""
+def eval_rhs(mode, y, p, tau, dy, aux):
+    """Array form of _deriv: dy = f(y) for parameters p and torques tau; aux as AUX_FIELDS."""
+    d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
+    for i in range(N_STATE):
+        dy[i] = d[i]
+    for i in range(N_AUX):
+        aux[i] = x[i]
+
+
+@njit(cache=True, fastmath=False)
+def rk4_step(mode, y, h, p, tau):
+    """One RK4 step of size h (s) from state y in run mode `mode` (returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
     T = (tau[0], tau[1], tau[2],)
     s = (y[0], y[1], y[2], y[3], y[4], y[5],)
-    k1, x = _deriv_locked(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-    sn = _step_locked(s, k1, h, P, T)
-    out = np.empty(6)
-    out[0] = sn[0]
-    out[1] = sn[1]
-    out[2] = sn[2]
-    out[3] = sn[3]
-    out[4] = sn[4]
-    out[5] = sn[5]
+    k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    sn = _rk4_call(mode, s, k1, h, P, T)
+    out = np.empty(N_STATE)
+    for i in range(N_STATE):
+        out[i] = sn[i]
     return out
 
 
 @njit(cache=True, fastmath=False)
-def rhs_locked(t, y, p, tau):
-    """dy/dt of the locked system (allocating; for scipy's solve_ivp and tests)."""
-    dy = np.empty(6)
-    aux = np.empty(3)
-    eval_locked(y, p, tau, dy, aux)
+def rhs(mode, t, y, p, tau):
+    """dy/dt in run mode `mode` (allocating; for scipy's solve_ivp and tests)."""
+    dy = np.empty(N_STATE)
+    aux = np.empty(N_AUX)
+    eval_rhs(mode, y, p, tau, dy, aux)
     return dy
 
 
-@njit(cache=True, fastmath=False)
-def _locate_locked(k, s, k1, h, ga, gb, P, T, L, t_f):
-    """Time tau in (0, h] at which stop constraint k reaches zero inside the step.
 
-    Illinois (modified regula falsi) on g_k(RK4(s, tau)), bracketed by
-    g_k(s) = ga > 0 and g_k(RK4(s, h)) = gb <= 0. Returns the smallest tau found
-    with g_k <= 0, within 1e-14 s of the root.
+@njit(cache=True, fastmath=False)
+def _stop_value(mode, k, s, k1, t, P, T, L, t_f):
+    """Stop constraint k after an RK4 step of length t (s) from s."""
+    sc = _rk4_call(mode, s, k1, t, P, T)
+    kc, xc = _deriv_call(mode, sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
+    return _constraints(sc, xc, L, t_f)[k]
+
+
+@njit(cache=True, fastmath=False)
+def _locate(mode, k, s, k1, h, ga, gb, P, T, L, t_f):
+    """Time in (0, h] at which stop constraint k reaches zero inside the step from s.
+
+    Bracketed by g_k(s) = ga > 0 and g_k(RK4(s, h)) = gb <= 0: Illinois (roots.illinois_*)
+    on g_k along the RK4 step of variable length, to EVENT_XTOL_S or EVENT_MAXITER
+    evaluations; the smallest time found with g_k <= 0.
     """
-    a = 0.0
-    b = h
-    fa = ga
-    fb = gb
-    side = 0
-    for _ in range(200):
-        if b - a <= 1e-14:
+    st = roots.illinois_start(h, ga, gb)
+    for _ in range(EVENT_MAXITER):
+        if roots.illinois_width(st) <= EVENT_XTOL_S:
             break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not (c > a and c < b):
-            c = 0.5 * (a + b)
-        sc = _step_locked_call(s, k1, c, P, T)
-        kc, xc = _deriv_locked_call(sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
-        fc = _constraints(sc, xc, L, t_f)[k]
-        if fc <= 0.0:
-            b = c
-            fb = fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a = c
-            fa = fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-    return b
+        c = roots.illinois_next(st)
+        st = roots.illinois_told(st, c, _stop_value(mode, k, s, k1, c, P, T, L, t_f))
+    return roots.illinois_root(st)
+
+
+
+@njit(cache=True, fastmath=False, inline='always')
+def _record(traj, row, t, s, x):
+    """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x."""
+    traj[row, TRAJ_T_S] = t
+    for i in range(N_STATE):
+        traj[row, TRAJ_STATE + i] = s[i]
+    traj[row, TRAJ_BODY_X_CM] = x[AUX_BODY_X_CM]
+    traj[row, TRAJ_BODY_Y_CM] = x[AUX_BODY_Y_CM]
+    traj[row, TRAJ_HOLD_TORQUE] = x[AUX_HOLD_TORQUE]
 
 
 @njit(cache=True, fastmath=False)
-def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
-    """Integrate the locked system from y0 with fixed RK4 step h (s) until a stop constraint fires.
+def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
+    """Integrate run mode `mode` from y0 with fixed RK4 step h (s) until a stop constraint fires.
 
-    Parameters: p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction torque
-    (dyne*cm; inf never slips), stops (STOPS layout, rad and cm), h and t_max (s),
-    traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
-    (stops[EVENT_MODE_INDEX] = 0) the stop is located inside the last step by
-    root finding, not rounded to the grid; mode 1 ends on the last grid point
-    inside the limits, mode 2 on the first grid point past them (as a program
-    that checks its constraints only after each step would).
+    Parameters: mode (MODE_*), p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction
+    torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
+    t_max (s), traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
+    (EVENT_LOCATED) the stop is located inside the last step by root finding, not rounded to
+    the grid; EVENT_GRID_BEFORE ends on the last grid point inside the limits, EVENT_GRID_AFTER
+    on the first grid point past them (as a program that checks its constraints only after
+    each step would).
 
-    The state, its slope and the constraint values live in registers (tuples):
-    each step evaluates the right-hand side four times, the fourth also being
-    the next step's first stage.
-
-    Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
+    The state, its slope and the constraint values live in registers (tuples): each step
+    evaluates the right-hand side four times, the fourth also being the next step's first
+    stage. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
     T = (tau[0], tau[1], tau[2],)
-    L = (stops[0], stops[1], stops[2], stops[3], stops[4], stops[5], stops[6],)
-    event_mode = int(stops[EVENT_MODE_INDEX])
+    L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], )
+    event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
-    k1, x = _deriv_locked_call(s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
     g = _constraints(s, x, L, t_f)
-    x_start = x[1]
-    y_start = x[2]
+    x_start = x[AUX_BODY_X_CM]
+    y_start = x[AUX_BODY_Y_CM]
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
         _record(traj, 0, 0.0, s, x)
         nrow = 1
-    reason = 0
-    for c in range(9):
+    reason = REASON_NONE
+    for c in range(N_CON):
         if g[c] <= 0.0:
-            reason = c + 1
+            reason = REASON_FIRST_STOP + c
             break
     t_end = 0.0
     steps = 0
-    if reason == 0:
+    if reason == REASON_NONE:
         nmax = int(math.ceil(t_max / h))
-        reason = 10
+        reason = REASON_MAX_TIME
         for step in range(nmax):
-            sn = _step_locked(s, k1, h, P, T)
-            k1n, xn = _deriv_locked(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+            sn = _rk4(mode, s, k1, h, P, T)
+            k1n, xn = _deriv(mode, sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:
                 s = sn
@@ -921,25 +774,24 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                     _record(traj, nrow, t_end, s, x)
                     nrow += 1
                 continue
-            # a constraint was crossed inside this step
+            # a constraint was crossed inside this step: the first one in time stops the run
             hit = -1
             best = h
-            for c in range(9):
+            for c in range(N_CON):
                 if gn[c] <= 0.0:
-                    tc = _locate_locked(c, s, k1, h, g[c], gn[c], P, T, L, t_f)
+                    tc = _locate(mode, c, s, k1, h, g[c], gn[c], P, T, L, t_f)
                     if hit < 0 or tc < best:
                         best = tc
                         hit = c
-            reason = hit + 1
-            if event_mode == 1:
-                # the last grid point still inside the limits
+            reason = REASON_FIRST_STOP + hit
+            if event_mode == EVENT_GRID_BEFORE:
                 t_end = step * h
                 steps = step
                 break
-            if event_mode == 0 and best < h:
-                sn = _step_locked_call(s, k1, best, P, T)
-                k1n, xn = _deriv_locked_call(sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
-            t_end = step * h + (best if event_mode == 0 else h)
+            if event_mode == EVENT_LOCATED and best < h:
+                sn = _rk4_call(mode, s, k1, best, P, T)
+                k1n, xn = _deriv_call(mode, sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+            t_end = step * h + (best if event_mode == EVENT_LOCATED else h)
             steps = step + 1
             s = sn
             x = xn
@@ -947,618 +799,147 @@ def run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out):
                 _record(traj, nrow, t_end, s, x)
                 nrow += 1
             break
-    y_end[0] = s[0]
-    y_end[1] = s[1]
-    y_end[2] = s[2]
-    y_end[3] = s[3]
-    y_end[4] = s[4]
-    y_end[5] = s[5]
-    out[0] = reason
-    out[1] = t_end
-    out[2] = x_start
-    out[3] = y_start
-    out[4] = x[1]
-    out[5] = x[2]
-    out[6] = steps
-    out[7] = nrow
-    out[8] = x[0]
+    for i in range(N_STATE):
+        y_end[i] = s[i]
+    out[OUT_REASON] = reason
+    out[OUT_T_END_S] = t_end
+    out[OUT_X_START_CM] = x_start
+    out[OUT_Y_START_CM] = y_start
+    out[OUT_X_END_CM] = x[AUX_BODY_X_CM]
+    out[OUT_Y_END_CM] = x[AUX_BODY_Y_CM]
+    out[OUT_STEPS] = steps
+    out[OUT_ROWS] = nrow
+    out[OUT_HOLD_TORQUE_END] = x[AUX_HOLD_TORQUE]
+
 
 
 @njit(parallel=True, cache=True, fastmath=False)
-def initial_states(xs_cm, ys_cm, ps, stops, y0s, status):
+def initial_states(xs_cm, ys_cm, ps, settings, y0s, status):
     """Rest states [q, 0] for many body positions at once, in parallel (numba prange).
 
-    Row i puts the body at (xs_cm[i], ys_cm[i]) cm from the foot with the
-    parameters ps[i] (PARAM_NAMES); the angles come from initial_angles, so
-    row i equals the single-position state bit for bit. status[i] is an index
-    into INIT_STATUS: 0 ok; 1 unreachable (no pose); 1 + j when theta_j starts
-    outside its open interval (stops[2j - 2], stops[2j - 1]); 5 when the
-    body starts at or below stops[6] (cm). The checks and their order
-    are those of Model.initial_angles. Rows not ok are written as NaN.
+    Row i puts the body at (xs_cm[i], ys_cm[i]) cm from the foot with the parameters ps[i]
+    (PARAM_NAMES); the angles come from initial_angles, so row i equals the single-position
+    state bit for bit. status[i] is an INIT_STATUS code: INIT_OK; INIT_UNREACHABLE (no pose);
+    INIT_<coordinate>_LIMIT when that angle starts outside its open interval of limits in
+    settings; INIT_BELOW_GROUND when the body starts at or below S_MIN_HEIGHT_CM. The checks
+    and their order are those of the runtime's single-run check. Rows not ok are NaN.
     """
     for i in prange(xs_cm.shape[0]):
         q = initial_angles(xs_cm[i], ys_cm[i], ps[i])
-        code = 0
-        for j in range(3):
+        code = INIT_OK
+        for j in range(N_JOINTS):
             if np.isnan(q[j]):
-                code = 1
-        if code == 0:
-            for j in range(3):
-                if code == 0 and not (stops[2 * j] < q[j] and q[j] < stops[2 * j + 1]):
-                    code = 2 + j
-        if code == 0 and not ys_cm[i] > stops[6]:
-            code = 5
+                code = INIT_UNREACHABLE
+        if code == INIT_OK and not (settings[S_THETA1_LOW_RAD] < q[0] and q[0] < settings[S_THETA1_HIGH_RAD]):
+            code = INIT_THETA1_LIMIT
+        if code == INIT_OK and not (settings[S_THETA2_LOW_RAD] < q[1] and q[1] < settings[S_THETA2_HIGH_RAD]):
+            code = INIT_THETA2_LIMIT
+        if code == INIT_OK and not (settings[S_THETA3_LOW_RAD] < q[2] and q[2] < settings[S_THETA3_HIGH_RAD]):
+            code = INIT_THETA3_LIMIT
+        if code == INIT_OK and not ys_cm[i] > settings[S_MIN_HEIGHT_CM]:
+            code = INIT_BELOW_GROUND
         status[i] = code
-        for j in range(3):
-            y0s[i, j] = q[j] if code == 0 else np.nan
-            y0s[i, 3 + j] = 0.0 if code == 0 else np.nan
+        for j in range(N_JOINTS):
+            y0s[i, j] = q[j] if code == INIT_OK else np.nan
+            y0s[i, N_JOINTS + j] = 0.0 if code == INIT_OK else np.nan
 
 
 @njit(parallel=True, cache=True, fastmath=False)
-def run_batch_free(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
-    """Many independent free runs in one call, in parallel over cases (numba prange).
+def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
+    """Many independent runs of run mode `mode` in one call, in parallel over cases (numba prange).
 
-    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x
-    N_JOINTS, dyne*cm) and t_fs (cases, dyne*cm) is one case of run_free, with
-    the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
-    OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
-    buffers, so the results equal run_free's bit for bit whatever the thread count.
-    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
-    contiguous blocks): neighbouring cases, which tend to take alike times, go to
+    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x N_JOINTS,
+    dyne*cm) and t_fs (cases, dyne*cm) is one case of run(), with the shared settings, h and
+    t_max (s); its final state goes to y_ends[i] and its OUT_FIELDS to outs[i]. Each case runs
+    the single-run kernel itself, on its own buffers, so the results equal run()'s bit for bit
+    whatever the thread count. Cases are dealt round-robin to BATCH_LANES lanes (prange splits
+    the lanes in contiguous blocks): neighbouring cases, which tend to take alike times, go to
     different threads.
     """
     n = y0s.shape[0]
-    lanes = min(n, 64)
-    traj = np.empty((0, 10))
+    lanes = min(n, BATCH_LANES)
+    traj = np.empty((0, N_TRAJ))
     for lane in prange(lanes):
         for i in range(lane, n, lanes):
-            run_free(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
+            run(mode, y0s[i], ps[i], taus[i], t_fs[i], settings, h, t_max, traj, y_ends[i], outs[i])
 
 
 
-@njit(cache=True, fastmath=False)
-def _ytravel_free(T2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out):
-    """ytravel (mm) of one free run with T2 (dyne*cm) on every driven joint; OUT_FIELDS in out."""
-    for j in range(3):
+@njit(cache=True, fastmath=False, inline='always')
+def _drive(T2, tau):
+    """Joint torques: T2 (dyne*cm) on every driven joint, 0 elsewhere (into tau)."""
+    for j in range(N_JOINTS):
         tau[j] = 0.0
     tau[1] = T2
-    run_free(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)
-    return (out[5] - out[3]) * 10.0
 
 
 @njit(cache=True, fastmath=False)
-def tune_one_free(y0, p, t_f, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
-    """The driven torque T2 (dyne*cm) that gives ytravel = 0 from the rest state y0 (free runs).
+def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
+    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out."""
+    _drive(T2, tau)
+    run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+    return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
 
-    Bracket: ytravel is evaluated at grid[0], grid[1], ... (increasing T2)
-    until it changes sign or is exactly 0; no sign change on the whole grid
-    gives status no_bracket and no T2. A run stopped at t = 0 (a constraint
-    fails at the start, e.g. joint 3 slips at once) ends the scan, since every
-    larger T2 stops at once too; that T2 is reported as T2_stops_at_start.
 
-    Refine: Brent's method (inverse quadratic / secant steps safeguarded by
-    bisection) on the bracket, until |ytravel| <= tol_mm (status ok) or the
-    bracket is narrower than tol_T2 + 4 eps |T2|. A bracket closed to that
-    width with |ytravel| > tol_mm is t2_tol when tol_T2 stopped it (converged on
-    T2 only; that T2 is given), else jump: ytravel changes sign between two
-    torques a few ulps apart, a discontinuity with no zero (no T2 is given).
-    maxiter refinement runs give maxiter; a non-finite ytravel, nan.
+@njit(cache=True, fastmath=False)
+def tune_one(mode, y0, p, t_f, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
+    """The driven torque T2 (dyne*cm) giving ytravel = 0 from the rest state y0.
 
-    Writes TUNE_FIELDS to res (times s, lengths mm and cm as named, reasons as
-    STOP_REASONS indices) and the final state of the run at T2 to y_end; the
-    trailing OUT_FIELDS are that run's, exactly as run_free gives them
-    (NaN when there is no T2: no_bracket, jump, maxiter, nan).
+    Scans grid (T2, increasing) for a sign change of ytravel, then refines by Brent's
+    method to |ytravel| <= tol_mm (mm) or a bracket narrower than tol_T2 (dyne*cm), at
+    most maxiter refinement runs: the decisions are beetleleg_gen.solvers.tuning's, the
+    runs this model's. Writes TUNE_FIELDS to res (reasons as STOP_REASONS codes) and the
+    final state of the run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly
+    as run() gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
     """
-    tau = np.zeros(3)
-    traj = np.empty((0, 10))
-    out = np.empty(9)
-    for k in range(res.shape[0]):
+    tau = np.zeros(N_JOINTS)
+    traj = np.empty((0, N_TRAJ))
+    out = np.empty(N_OUT)
+    for k in range(N_TUNE):
         res[k] = np.nan
-    for k in range(6):
+    for k in range(N_STATE):
         y_end[k] = np.nan
-    ng = grid.shape[0]
-    runs = 0
-    changes = 0
-    # -- scan upward for a sign change; a run stopped at t = 0 ends the scan --
-    t_start_stop = np.nan
-    ta = grid[0]
-    fa = _ytravel_free(ta, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-    ra = out[0]
-    runs += 1
-    f_first = fa
-    r_first = ra
-    t_best = ta
-    f_best = fa
-    tb = ta
-    fb = fa
-    rb = ra
-    bracket = False
-    finite = math.isfinite(fa)
-    moved = out[6] > 0.0
-    if not moved:
-        t_start_stop = ta
-    exact = moved and fa == 0.0
+    f, r, steps = _ytravel(grid[0], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
+    sc = tuning.scan_start(grid[0], f, r, steps)
     k = 1
-    while moved and not exact and not bracket and k < ng:
-        t = grid[k]
-        f = _ytravel_free(t, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
+    while tuning.scan_goes_on(sc) and k < grid.shape[0]:
+        f, r, steps = _ytravel(grid[k], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
+        sc = tuning.scan_told(sc, grid[k], f, r, steps)
         k += 1
-        runs += 1
-        if out[6] == 0.0:
-            t_start_stop = t
+    st = tuning.brent_start(sc)
+    status = tuning.BRENT_EVALUATE
+    while tuning.scan_bracketed(sc):
+        st, status = tuning.brent_step(st, tol_mm, tol_T2, maxiter)
+        if status != tuning.BRENT_EVALUATE:
             break
-        tb = t
-        fb = f
-        rb = out[0]
-        if not math.isfinite(fb):
-            finite = False
-        elif not math.isfinite(f_best) or abs(fb) < abs(f_best):
-            t_best = tb
-            f_best = fb
-        if rb != ra:
-            changes += 1
-        if fb == 0.0:
-            exact = True
-            ta = tb
-            fa = fb
-            ra = rb
-        elif (fa < 0.0 and fb > 0.0) or (fa > 0.0 and fb < 0.0):
-            bracket = True
-        else:
-            ta = tb
-            fa = fb
-            ra = rb
-    status = 1
-    iters = 0
-    lo_t = grid[0]
-    lo_f = f_first
-    lo_r = r_first
-    hi_t = tb
-    hi_f = fb
-    hi_r = rb
-    t2 = np.nan
-    if exact:
-        status = 0
-        t2 = ta
-        lo_t = ta
-        lo_f = fa
-        lo_r = ra
-        hi_t = ta
-        hi_f = fa
-        hi_r = ra
-    elif bracket:
-        # Brent: b best so far, c the contrapoint (f(b), f(c) of opposite sign), a the previous b
-        a = ta
-        b = tb
-        c = ta
-        fc = fa
-        rc = ra
-        d = b - a
-        e = d
-        status = 4
-        while True:
-            if (fb > 0.0) == (fc > 0.0):
-                c = a
-                fc = fa
-                rc = ra
-                d = b - a
-                e = d
-            if abs(fc) < abs(fb):
-                a = b
-                fa = fb
-                ra = rb
-                b = c
-                fb = fc
-                rb = rc
-                c = a
-                fc = fa
-                rc = ra
-            tol1 = 4.440892098500626e-16 * abs(b) + 0.5 * tol_T2
-            m = 0.5 * (c - b)
-            if not math.isfinite(fb):
-                status = 5
-                break
-            if abs(fb) <= tol_mm:
-                status = 0
-                break
-            if abs(m) <= tol1:
-                if abs(m) <= 4.440892098500626e-16 * abs(b):
-                    status = 2
-                else:
-                    status = 3
-                break
-            if iters >= maxiter:
-                status = 4
-                break
-            if abs(e) >= tol1 and abs(fa) > abs(fb):
-                s = fb / fa
-                if a == c:
-                    pp = 2.0 * m * s
-                    qq = 1.0 - s
-                else:
-                    qa = fa / fc
-                    rr = fb / fc
-                    pp = s * (2.0 * m * qa * (qa - rr) - (b - a) * (rr - 1.0))
-                    qq = (qa - 1.0) * (rr - 1.0) * (s - 1.0)
-                if pp > 0.0:
-                    qq = -qq
-                else:
-                    pp = -pp
-                if 2.0 * pp < min(3.0 * m * qq - abs(tol1 * qq), abs(e * qq)):
-                    e = d
-                    d = pp / qq
-                else:
-                    d = m
-                    e = m
-            else:
-                d = m
-                e = m
-            a = b
-            fa = fb
-            ra = rb
-            if abs(d) > tol1:
-                b = b + d
-            elif m > 0.0:
-                b = b + tol1
-            else:
-                b = b - tol1
-            fb = _ytravel_free(b, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-            rb = out[0]
-            runs += 1
-            iters += 1
-            if math.isfinite(fb) and abs(fb) < abs(f_best):
-                t_best = b
-                f_best = fb
-        if b < c:
-            lo_t = b
-            lo_f = fb
-            lo_r = rb
-            hi_t = c
-            hi_f = fc
-            hi_r = rc
-        else:
-            lo_t = c
-            lo_f = fc
-            lo_r = rc
-            hi_t = b
-            hi_f = fb
-            hi_r = rb
-        if status == 0 or status == 3:
-            t2 = b
-    elif not finite:
-        status = 5
-    if not moved:
-        t_best = np.nan
-        f_best = np.nan
-        lo_t = np.nan
-        lo_f = np.nan
-        lo_r = np.nan
-        hi_t = np.nan
-        hi_f = np.nan
-        hi_r = np.nan
-    res[0] = status
-    res[1] = t2
-    res[2] = lo_t
-    res[3] = hi_t
-    res[4] = lo_f
-    res[5] = hi_f
-    res[6] = lo_r
-    res[7] = hi_r
-    res[8] = t_best
-    res[9] = f_best
-    res[10] = t_start_stop
-    res[11] = runs
-    res[12] = iters
-    res[13] = changes
+        f, r, steps = _ytravel(st[tuning.BRENT_B], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
+        st = tuning.brent_told(st, f, r)
+    t2 = tuning.tune_result(sc, st, status, grid[0], res)
     if math.isnan(t2):
-        for k in range(6):
+        for k in range(N_STATE):
             y_end[k] = np.nan
     else:
-        _ytravel_free(t2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-        res[11] = runs + 1
-        for k in range(9):
-            res[14 + k] = out[k]
+        _drive(t2, tau)
+        run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+        res[TUNE_RUNS] += 1
+        for k in range(N_OUT):
+            res[TUNE_RUN_OUT + k] = out[k]
 
 
 @njit(parallel=True, cache=True, fastmath=False)
-def tune_free(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
-    """tune_one_free for many positions at once, in parallel over rows (numba prange).
+def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
+    """tune_one for many positions at once, in parallel over rows (numba prange).
 
-    Row i: rest state y0s[i], parameters ps[i], friction torque t_fs[i]
-    (dyne*cm); shared stops, h and t_max (s), the T2 scan grid (dyne*cm,
-    increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
-    TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
-    is computed on its own, so the results do not depend on the thread count.
-    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
+    Row i: rest state y0s[i], parameters ps[i], friction torque t_fs[i] (dyne*cm); shared
+    settings, h and t_max (s), the T2 scan grid (dyne*cm, increasing) and tolerances tol_mm
+    (ytravel, mm) and tol_T2 (dyne*cm). TUNE_FIELDS go to results[i], the final state at T2 to
+    y_ends[i]; each row is computed on its own, so the results do not depend on the thread
+    count. Rows are dealt round-robin to BATCH_LANES lanes, as in run_batch.
     """
     n = y0s.shape[0]
-    lanes = min(n, 64)
+    lanes = min(n, BATCH_LANES)
     for lane in prange(lanes):
         for i in range(lane, n, lanes):
-            tune_one_free(
-                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])
+            tune_one(mode, y0s[i], ps[i], t_fs[i], settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i],
+                     results[i])
 
-
-@njit(parallel=True, cache=True, fastmath=False)
-def run_batch_locked(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs):
-    """Many independent locked runs in one call, in parallel over cases (numba prange).
-
-    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x
-    N_JOINTS, dyne*cm) and t_fs (cases, dyne*cm) is one case of run_locked, with
-    the shared stops, h and t_max (s); its final state goes to y_ends[i] and its
-    OUT_FIELDS to outs[i]. Each case runs the single-run kernel itself, on its own
-    buffers, so the results equal run_locked's bit for bit whatever the thread count.
-    Cases are dealt round-robin to 64 lanes (prange splits the lanes in
-    contiguous blocks): neighbouring cases, which tend to take alike times, go to
-    different threads.
-    """
-    n = y0s.shape[0]
-    lanes = min(n, 64)
-    traj = np.empty((0, 10))
-    for lane in prange(lanes):
-        for i in range(lane, n, lanes):
-            run_locked(y0s[i], ps[i], taus[i], t_fs[i], stops, h, t_max, traj, y_ends[i], outs[i])
-
-
-
-@njit(cache=True, fastmath=False)
-def _ytravel_locked(T2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out):
-    """ytravel (mm) of one locked run with T2 (dyne*cm) on every driven joint; OUT_FIELDS in out."""
-    for j in range(3):
-        tau[j] = 0.0
-    tau[1] = T2
-    run_locked(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)
-    return (out[5] - out[3]) * 10.0
-
-
-@njit(cache=True, fastmath=False)
-def tune_one_locked(y0, p, t_f, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
-    """The driven torque T2 (dyne*cm) that gives ytravel = 0 from the rest state y0 (locked runs).
-
-    Bracket: ytravel is evaluated at grid[0], grid[1], ... (increasing T2)
-    until it changes sign or is exactly 0; no sign change on the whole grid
-    gives status no_bracket and no T2. A run stopped at t = 0 (a constraint
-    fails at the start, e.g. joint 3 slips at once) ends the scan, since every
-    larger T2 stops at once too; that T2 is reported as T2_stops_at_start.
-
-    Refine: Brent's method (inverse quadratic / secant steps safeguarded by
-    bisection) on the bracket, until |ytravel| <= tol_mm (status ok) or the
-    bracket is narrower than tol_T2 + 4 eps |T2|. A bracket closed to that
-    width with |ytravel| > tol_mm is t2_tol when tol_T2 stopped it (converged on
-    T2 only; that T2 is given), else jump: ytravel changes sign between two
-    torques a few ulps apart, a discontinuity with no zero (no T2 is given).
-    maxiter refinement runs give maxiter; a non-finite ytravel, nan.
-
-    Writes TUNE_FIELDS to res (times s, lengths mm and cm as named, reasons as
-    STOP_REASONS indices) and the final state of the run at T2 to y_end; the
-    trailing OUT_FIELDS are that run's, exactly as run_locked gives them
-    (NaN when there is no T2: no_bracket, jump, maxiter, nan).
-    """
-    tau = np.zeros(3)
-    traj = np.empty((0, 10))
-    out = np.empty(9)
-    for k in range(res.shape[0]):
-        res[k] = np.nan
-    for k in range(6):
-        y_end[k] = np.nan
-    ng = grid.shape[0]
-    runs = 0
-    changes = 0
-    # -- scan upward for a sign change; a run stopped at t = 0 ends the scan --
-    t_start_stop = np.nan
-    ta = grid[0]
-    fa = _ytravel_locked(ta, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-    ra = out[0]
-    runs += 1
-    f_first = fa
-    r_first = ra
-    t_best = ta
-    f_best = fa
-    tb = ta
-    fb = fa
-    rb = ra
-    bracket = False
-    finite = math.isfinite(fa)
-    moved = out[6] > 0.0
-    if not moved:
-        t_start_stop = ta
-    exact = moved and fa == 0.0
-    k = 1
-    while moved and not exact and not bracket and k < ng:
-        t = grid[k]
-        f = _ytravel_locked(t, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-        k += 1
-        runs += 1
-        if out[6] == 0.0:
-            t_start_stop = t
-            break
-        tb = t
-        fb = f
-        rb = out[0]
-        if not math.isfinite(fb):
-            finite = False
-        elif not math.isfinite(f_best) or abs(fb) < abs(f_best):
-            t_best = tb
-            f_best = fb
-        if rb != ra:
-            changes += 1
-        if fb == 0.0:
-            exact = True
-            ta = tb
-            fa = fb
-            ra = rb
-        elif (fa < 0.0 and fb > 0.0) or (fa > 0.0 and fb < 0.0):
-            bracket = True
-        else:
-            ta = tb
-            fa = fb
-            ra = rb
-    status = 1
-    iters = 0
-    lo_t = grid[0]
-    lo_f = f_first
-    lo_r = r_first
-    hi_t = tb
-    hi_f = fb
-    hi_r = rb
-    t2 = np.nan
-    if exact:
-        status = 0
-        t2 = ta
-        lo_t = ta
-        lo_f = fa
-        lo_r = ra
-        hi_t = ta
-        hi_f = fa
-        hi_r = ra
-    elif bracket:
-        # Brent: b best so far, c the contrapoint (f(b), f(c) of opposite sign), a the previous b
-        a = ta
-        b = tb
-        c = ta
-        fc = fa
-        rc = ra
-        d = b - a
-        e = d
-        status = 4
-        while True:
-            if (fb > 0.0) == (fc > 0.0):
-                c = a
-                fc = fa
-                rc = ra
-                d = b - a
-                e = d
-            if abs(fc) < abs(fb):
-                a = b
-                fa = fb
-                ra = rb
-                b = c
-                fb = fc
-                rb = rc
-                c = a
-                fc = fa
-                rc = ra
-            tol1 = 4.440892098500626e-16 * abs(b) + 0.5 * tol_T2
-            m = 0.5 * (c - b)
-            if not math.isfinite(fb):
-                status = 5
-                break
-            if abs(fb) <= tol_mm:
-                status = 0
-                break
-            if abs(m) <= tol1:
-                if abs(m) <= 4.440892098500626e-16 * abs(b):
-                    status = 2
-                else:
-                    status = 3
-                break
-            if iters >= maxiter:
-                status = 4
-                break
-            if abs(e) >= tol1 and abs(fa) > abs(fb):
-                s = fb / fa
-                if a == c:
-                    pp = 2.0 * m * s
-                    qq = 1.0 - s
-                else:
-                    qa = fa / fc
-                    rr = fb / fc
-                    pp = s * (2.0 * m * qa * (qa - rr) - (b - a) * (rr - 1.0))
-                    qq = (qa - 1.0) * (rr - 1.0) * (s - 1.0)
-                if pp > 0.0:
-                    qq = -qq
-                else:
-                    pp = -pp
-                if 2.0 * pp < min(3.0 * m * qq - abs(tol1 * qq), abs(e * qq)):
-                    e = d
-                    d = pp / qq
-                else:
-                    d = m
-                    e = m
-            else:
-                d = m
-                e = m
-            a = b
-            fa = fb
-            ra = rb
-            if abs(d) > tol1:
-                b = b + d
-            elif m > 0.0:
-                b = b + tol1
-            else:
-                b = b - tol1
-            fb = _ytravel_locked(b, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-            rb = out[0]
-            runs += 1
-            iters += 1
-            if math.isfinite(fb) and abs(fb) < abs(f_best):
-                t_best = b
-                f_best = fb
-        if b < c:
-            lo_t = b
-            lo_f = fb
-            lo_r = rb
-            hi_t = c
-            hi_f = fc
-            hi_r = rc
-        else:
-            lo_t = c
-            lo_f = fc
-            lo_r = rc
-            hi_t = b
-            hi_f = fb
-            hi_r = rb
-        if status == 0 or status == 3:
-            t2 = b
-    elif not finite:
-        status = 5
-    if not moved:
-        t_best = np.nan
-        f_best = np.nan
-        lo_t = np.nan
-        lo_f = np.nan
-        lo_r = np.nan
-        hi_t = np.nan
-        hi_f = np.nan
-        hi_r = np.nan
-    res[0] = status
-    res[1] = t2
-    res[2] = lo_t
-    res[3] = hi_t
-    res[4] = lo_f
-    res[5] = hi_f
-    res[6] = lo_r
-    res[7] = hi_r
-    res[8] = t_best
-    res[9] = f_best
-    res[10] = t_start_stop
-    res[11] = runs
-    res[12] = iters
-    res[13] = changes
-    if math.isnan(t2):
-        for k in range(6):
-            y_end[k] = np.nan
-    else:
-        _ytravel_locked(t2, y0, p, t_f, stops, h, t_max, tau, traj, y_end, out)
-        res[11] = runs + 1
-        for k in range(9):
-            res[14 + k] = out[k]
-
-
-@njit(parallel=True, cache=True, fastmath=False)
-def tune_locked(y0s, ps, t_fs, stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
-    """tune_one_locked for many positions at once, in parallel over rows (numba prange).
-
-    Row i: rest state y0s[i], parameters ps[i], friction torque t_fs[i]
-    (dyne*cm); shared stops, h and t_max (s), the T2 scan grid (dyne*cm,
-    increasing) and tolerances tol_mm (ytravel, mm) and tol_T2 (dyne*cm).
-    TUNE_FIELDS go to results[i], the final state at T2 to y_ends[i]; each row
-    is computed on its own, so the results do not depend on the thread count.
-    Rows are dealt round-robin to 64 lanes, as in the batch kernels.
-    """
-    n = y0s.shape[0]
-    lanes = min(n, 64)
-    for lane in prange(lanes):
-        for i in range(lane, n, lanes):
-            tune_one_locked(
-                y0s[i], ps[i], t_fs[i], stops, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends[i], results[i])

@@ -4,7 +4,7 @@ A *case* is one run of :func:`beetleleg_gen.simulate.simulate`: a body
 position (x, y) mm, a knee torque T2 and, for a model with a friction joint, a
 friction torque t_f (dyne*cm). :func:`run_batch` validates the inputs in
 Python once, computes every starting pose with the generated
-``initial_states`` kernel and runs every case with ``run_batch_<mode>``: numba
+``initial_states`` kernel and runs every case with ``run_batch``: numba
 ``prange`` loops over the cases, each running the single-run kernel on its own
 buffers. No Python runs per case, and the results equal single runs bit for
 bit whatever the thread count (``tests/test_batch.py`` checks it).
@@ -32,10 +32,10 @@ import numpy as np
 
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model
-from beetleleg_gen.simulate import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS
+from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, ResolvedSettings, RunSettings, settings_from
 
 __all__ = ["BatchResult", "run_batch", "initial_states", "set_threads", "max_threads", "as_values",
-           "kernel_scalars", "chunked", "reason_labels", "run_cases"]
+           "chunked", "reason_labels", "run_cases", "broadcast_cases", "threads_of"]
 
 
 def max_threads() -> int:
@@ -87,35 +87,12 @@ def as_values(name: str, values, *, positive: bool = False, nonnegative: bool = 
     return arr
 
 
-def kernel_scalars(step_ms: float, t_max_ms: float) -> tuple[float, float]:
-    """The run kernels' ``h`` and ``t_max`` (s) from ms, validated exactly as single runs validate them."""
-    h = check_finite("step_ms", step_ms, positive=True)
-    if h > MAX_STEP_MS:
-        raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
-    t_max = check_finite("t_max_ms", t_max_ms, positive=True)
-    return h / 1000.0, t_max / 1000.0
-
-
 def chunked(total: int, progress, min_chunk: int):
     """Slices covering ``range(total)``: one slice without ``progress``, else about 2 % each."""
     if progress is None or total <= min_chunk:
         return [slice(0, total)]
     size = max(min_chunk, math.ceil(total / 50))
     return [slice(i, min(i + size, total)) for i in range(0, total, size)]
-
-
-def friction_values(model: Model, mode: str, t_f, n: int) -> np.ndarray:
-    """Per-case friction torque (dyne*cm) for the run kernels: ``inf`` when no joint is held by friction."""
-    if mode == "locked":
-        if t_f is None:
-            return np.full(n, model.friction_default)
-        return np.broadcast_to(as_values("friction", t_f, nonnegative=True, allow_inf=True), (n,)).copy()
-    if t_f is not None:
-        arr = np.atleast_1d(np.asarray(t_f, dtype=float))
-        if not np.isnan(arr).all():
-            raise InputError(f"friction applies to a joint held by friction; model {model.name} "
-                             f"{'has none' if model.friction_joint < 0 else 'runs frictionless here'}")
-    return np.full(n, math.inf)
 
 
 def reason_labels(model: Model) -> tuple[str, ...]:
@@ -132,16 +109,15 @@ def reason_labels(model: Model) -> tuple[str, ...]:
     return tuple(out)
 
 
-def broadcast_cases(model: Model, mode: str, t_f, **named):
+def broadcast_cases(rs: ResolvedSettings, t_f, **named):
     """Validate per-case inputs and broadcast them (and t_f) against each other.
 
     Parameters
     ----------
-    model : Model
-    mode : str
-        The run mode; t_f is per case only for ``locked``.
+    rs : ResolvedSettings
+        The runs' settings for their model; t_f is per case only in its ``locked`` mode.
     t_f : float, array or None
-        Friction torque (dyne*cm); None for the model's default.
+        Friction torque (dyne*cm); None for the settings' (the model's default unless given).
     **named
         The other inputs by name (``x_mm=...``), scalars or sequences.
 
@@ -150,10 +126,10 @@ def broadcast_cases(model: Model, mode: str, t_f, **named):
     arrays : list of numpy.ndarray
         The named inputs, in the order given, all of one length.
     t_fs : numpy.ndarray
-        Friction torque per case (see :func:`friction_values`).
+        Friction torque per case (:meth:`~beetleleg_gen.settings.ResolvedSettings.friction_per_case`).
     """
     arrays = [as_values(k, v) for k, v in named.items()]
-    per_case_tf = t_f is not None and mode == "locked"
+    per_case_tf = t_f is not None and rs.mode == "locked"
     if per_case_tf:
         arrays.append(as_values("friction", t_f, nonnegative=True, allow_inf=True))
     try:
@@ -163,8 +139,27 @@ def broadcast_cases(model: Model, mode: str, t_f, **named):
         raise InputError(f"{', '.join(names[:-1])} and t_f must have the same length (or be single values), got "
                          + ", ".join(str(len(a)) for a in arrays)) from None
     k = len(named)
-    tfs = friction_values(model, mode, arrays[k] if per_case_tf else t_f, len(arrays[0]))
+    tfs = rs.friction_per_case(arrays[k] if per_case_tf else t_f, len(arrays[0]))
     return list(arrays[:k]), tfs
+
+
+class threads_of:
+    """Context manager: numba's thread count set from :attr:`RunSettings.threads` (None: unchanged)."""
+
+    def __init__(self, settings: RunSettings):
+        self.threads = settings.threads
+        self.old = None
+
+    def __enter__(self):
+        if self.threads is not None:
+            self.old = numba.get_num_threads()
+            numba.set_num_threads(int(self.threads))
+        return self
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            numba.set_num_threads(self.old)
+        return False
 
 
 def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, stops: np.ndarray | None = None):
@@ -178,7 +173,8 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, s
     params : dict, optional
         Parameter overrides by name (cgs), as for :func:`~beetleleg_gen.simulate.simulate`.
     stops : numpy.ndarray, optional
-        The limits a start must lie inside (a ``Model.stop_settings`` array); default the spec's.
+        The limits a start must lie inside (a kernels' settings array, ``Model.stop_settings``);
+        default the spec's.
 
     Returns
     -------
@@ -199,7 +195,7 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, s
     y0s = np.empty((n, mod.N_STATE))
     codes = np.empty(n, dtype=np.int64)
     if n:
-        mod.initial_states(xs / 10.0, ys / 10.0, np.tile(p, (n, 1)), mod.STOPS if stops is None else stops,
+        mod.initial_states(xs / 10.0, ys / 10.0, np.tile(p, (n, 1)), mod.DEFAULT_SETTINGS if stops is None else stops,
                            y0s, codes)
     return y0s, tuple(mod.INIT_STATUS[c] for c in codes)
 
@@ -265,7 +261,7 @@ class BatchResult:
 def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
               step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
               params: dict | None = None, event_mode: str = "located", limits_deg: dict | None = None,
-              progress=None) -> BatchResult:
+              progress=None, settings: RunSettings | None = None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
 
     Parameters
@@ -281,7 +277,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         default the model's (10 for the three-link model). Only for a model with
         a friction joint.
     frictionless : bool
-        Let the friction joint turn freely instead (``run_free``).
+        Let the friction joint turn freely instead (run mode ``free``).
     step_ms, t_max_ms : float
         Fixed RK4 step and give-up time, ms.
     params : dict, optional
@@ -294,6 +290,8 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     progress : callable, optional
         Called as ``progress(done, total)`` after each chunk of cases; the work
         is then split into about 50 calls (same results).
+    settings : RunSettings, optional
+        ``frictionless`` ... ``limits_deg`` (and ``threads``) at once, instead of one by one.
 
     The inputs broadcast against each other (scalars repeat).
 
@@ -309,14 +307,15 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     """
     m = model if isinstance(model, Model) else get_model(model)
     mod = m.module
-    h, t_max = kernel_scalars(step_ms, t_max_ms)
-    mode = m.run_mode(frictionless)
-    (xs, ys, T2s), tfs = broadcast_cases(m, mode, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
+    ifc = m.interface
+    s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
+                  event_mode=event_mode, limits_deg=limits_deg)
+    rs = s.resolve(m)
+    (xs, ys, T2s), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
     n = len(xs)
-    p = m.params(params)
-    stops = m.stop_settings(event_mode, limits_deg)
-    y0s, status = initial_states(m, xs, ys, params, stops)
-    ok = np.array([s == "ok" for s in status], dtype=bool)
+    p = rs.params
+    y0s, status = initial_states(m, xs, ys, dict(s.params), rs.kernel_settings)
+    ok = np.array([st == "ok" for st in status], dtype=bool)
     idx = np.flatnonzero(ok)
     taus = np.zeros((len(idx), m.n))
     for j in m.driven:
@@ -325,14 +324,15 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     ps = np.tile(p, (len(idx), 1))
     tf_run = np.ascontiguousarray(tfs[idx])
     y_ends = np.full((len(idx), mod.N_STATE), np.nan)
-    outs = np.full((len(idx), len(mod.OUT_FIELDS)), np.nan)
-    kernel = getattr(mod, f"run_batch_{mode}")
-    done = 0
-    for sl in chunked(len(idx), progress, 256):
-        kernel(y0[sl], ps[sl], taus[sl], tf_run[sl], stops, h, t_max, y_ends[sl], outs[sl])
-        done = sl.stop
-        if progress is not None:
-            progress(done, len(idx))
+    outs = ifc.out_buffer(len(idx))
+    kernel = m.kernel("run_batch")
+    with threads_of(s):
+        for sl in chunked(len(idx), progress, 256):
+            kernel(rs.mode_code, y0[sl], ps[sl], taus[sl], tf_run[sl], rs.kernel_settings, s.h_s, s.t_max_s,
+                   y_ends[sl], outs[sl])
+            if progress is not None:
+                progress(sl.stop, len(idx))
+    r = ifc.decode_runs(outs)
 
     def spread(values, fill=np.nan, dtype=float):
         full = np.full(n, fill, dtype=dtype)
@@ -342,14 +342,14 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     y_end = np.full((n, mod.N_STATE), np.nan)
     y_end[idx] = y_ends
     return BatchResult(
-        model=m.name, mode=mode, step_ms=float(step_ms), x_mm=xs.copy(), y_mm=ys.copy(), T2=T2s.copy(),
-        t_f=tfs if mode == "locked" else np.full(n, np.nan), start_status=status,
-        reason=spread(outs[:, 0].astype(np.int64), -1, np.int64),
-        time_ms=spread(outs[:, 1] * 1e3),
-        xtravel_mm=spread((outs[:, 4] - outs[:, 2]) * 10.0),
-        ytravel_mm=spread((outs[:, 5] - outs[:, 3]) * 10.0),
-        steps=spread(outs[:, 6].astype(np.int64), -1, np.int64),
-        hold_torque_end=spread(outs[:, 8]) if mode == "locked" else np.full(n, np.nan),
+        model=m.name, mode=rs.mode, step_ms=float(s.step_ms), x_mm=xs.copy(), y_mm=ys.copy(), T2=T2s.copy(),
+        t_f=tfs if rs.locked else np.full(n, np.nan), start_status=status,
+        reason=spread(r["reason"], -1, np.int64),
+        time_ms=spread(r["time_ms"]),
+        xtravel_mm=spread(r["xtravel_mm"]),
+        ytravel_mm=spread(r["ytravel_mm"]),
+        steps=spread(r["steps"], -1, np.int64),
+        hold_torque_end=spread(r["hold_torque_end"]) if rs.locked else np.full(n, np.nan),
         y_end=y_end,
     )
 

@@ -324,11 +324,12 @@ def limits_as_converted(model, factor: float) -> dict | None:
     """
     if factor == math.pi / 180.0:
         return None
-    stops = model.module.STOPS
+    ifc = model.interface
+    stops = model.module.DEFAULT_SETTINGS
     out = {}
-    for i, name in enumerate(model.module.COORDINATES):
+    for name in ifc.coordinates:
         pair = []
-        for v in stops[2 * i: 2 * i + 2]:
+        for v in (ifc.limit(stops, name, "low"), ifc.limit(stops, name, "high")):
             deg = round(math.degrees(v), 9) if math.isfinite(v) else v
             pair.append(math.degrees(deg * factor) if math.isfinite(deg) else deg)
         out[name] = tuple(pair)

@@ -24,10 +24,17 @@ from types import ModuleType
 
 import numpy as np
 
+from beetleleg_gen import solvers
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.generated import MODELS, VARIANTS
+from beetleleg_gen.interface import KernelInterface
+from beetleleg_gen.settings import check_finite
 
-__all__ = ["Model", "get_model", "model_names", "check_finite"]
+__all__ = ["Model", "get_model", "model_names", "check_finite", "StaleKernelsError"]
+
+
+class StaleKernelsError(RuntimeError):
+    """A generated module was rendered against other solver sources than the ones installed."""
 
 
 def model_names(include_variants: bool = False) -> list[str]:
@@ -37,24 +44,6 @@ def model_names(include_variants: bool = False) -> list[str]:
     thesis's printed coefficients) are listed only with ``include_variants``.
     """
     return sorted(n for n in MODELS if include_variants or n not in VARIANTS)
-
-
-def check_finite(name: str, value, *, positive: bool = False, nonnegative: bool = False,
-                 allow_inf: bool = False) -> float:
-    """Validate one number from a user; raise :class:`InputError` naming it otherwise."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} = {value!r} is not a number") from None
-    if math.isnan(x):
-        raise InputError(f"{name} = nan is not allowed: give a finite number")
-    if math.isinf(x) and not (allow_inf and x > 0):
-        raise InputError(f"{name} = {x} is not allowed: give a finite number")
-    if positive and not x > 0:
-        raise InputError(f"{name} = {x:g} must be > 0")
-    if nonnegative and not x >= 0:
-        raise InputError(f"{name} = {x:g} must be >= 0")
-    return x
 
 
 @dataclass(frozen=True)
@@ -150,21 +139,23 @@ class Model:
         p = self.module.DEFAULT_PARAMS if params is None else params
         q = self.module.initial_angles(x / 10.0, y / 10.0, p)
         if np.isnan(q).any():
-            l1, l2 = p[0] * 10, p[1] * 10
-            extra = sum(p[k] * 10 for k in range(2, self.n))
-            d = math.hypot(x, y) - extra
+            lengths = [p[self.param_names.index(f"l{k + 1}_cm")] * 10 for k in range(self.n)]
+            l1, l2 = lengths[0], lengths[1]
+            d = math.hypot(x, y) - sum(lengths[2:])
             raise InputError(
                 f"body position ({x:g}, {y:g}) mm is out of reach of the {self.name} leg: the foot-hip "
                 f"distance is {d:.3g} mm, allowed [{abs(l1 - l2):.3g}, {l1 + l2:.3g}] mm")
-        stops = self.module.STOPS if stops is None else stops
-        for i in range(self.n):
-            lo, hi = stops[2 * i], stops[2 * i + 1]
+        ifc = self.interface
+        stops = self.module.DEFAULT_SETTINGS if stops is None else stops
+        for i, coord in enumerate(ifc.coordinates):
+            lo, hi = ifc.limit(stops, coord, "low"), ifc.limit(stops, coord, "high")
             if not lo < q[i] < hi:
                 raise InputError(
                     f"body position ({x:g}, {y:g}) mm starts with theta{i + 1} = {math.degrees(q[i]):.2f} deg, "
                     f"outside its limits [{math.degrees(lo):g}, {math.degrees(hi):g}] deg")
-        if not y / 10.0 > stops[2 * self.n]:
-            raise InputError(f"y_mm = {y:g} must be above the ground (> {stops[2 * self.n] * 10:g} mm)")
+        floor = ifc.min_height_cm(stops)
+        if not y / 10.0 > floor:
+            raise InputError(f"y_mm = {y:g} must be above the ground (> {floor * 10:g} mm)")
         return q
 
     def initial_angles_deg(self, x_mm: float, y_mm: float) -> list[float]:
@@ -185,50 +176,24 @@ class Model:
         """The model this one is a documented variant of, or None."""
         return VARIANTS.get(self.name)
 
+    @property
+    def interface(self) -> KernelInterface:
+        """The named layouts of this model's kernel arrays (:class:`~beetleleg_gen.interface.KernelInterface`)."""
+        return KernelInterface.of(self.module)
+
     def stop_settings(self, event_mode: str = "located", limits_deg: dict | None = None) -> np.ndarray:
-        """The STOPS array with the event mode set (a copy; the module's is never changed).
+        """The kernels' settings array with the event mode and joint-limit overrides applied (a copy).
 
-        ``located`` (default): the stop is found inside the last step;
-        ``grid_before`` / ``grid_after``: the run ends on the last grid point
-        inside the limits / the first past them.
-
-        ``limits_deg`` overrides joint limits: ``{"theta2": (40, 150)}`` (degrees; a side
-        given as None keeps the spec's value, ``-inf``/``inf`` removes it).
+        See :meth:`beetleleg_gen.interface.KernelInterface.settings_array`.
 
         Examples
         --------
         >>> m = get_model("two-link")
-        >>> [round(math.degrees(a), 6) for a in m.stop_settings(limits_deg={"theta2": (None, 150)})[2:4]]
+        >>> s = m.stop_settings(limits_deg={"theta2": (None, 150)})
+        >>> [round(math.degrees(m.interface.limit(s, "theta2", side)), 6) for side in ("low", "high")]
         [40.0, 150.0]
         """
-        modes = self.module.EVENT_MODES
-        if event_mode not in modes:
-            raise InputError(f"event mode {event_mode!r}; allowed: {', '.join(modes)}")
-        stops = self.module.STOPS.copy()
-        stops[self.module.EVENT_MODE_INDEX] = modes.index(event_mode)
-        coords = self.module.COORDINATES
-        for name, pair in (limits_deg or {}).items():
-            if name not in coords:
-                raise InputError(f"joint limit for unknown coordinate {name!r}; allowed: {', '.join(coords)}")
-            try:
-                lo, hi = pair
-            except (TypeError, ValueError):
-                raise InputError(f"joint limit {name} = {pair!r} must be a pair (low, high) in degrees") from None
-            i = coords.index(name)
-            for k, v in ((0, lo), (1, hi)):
-                if v is None:
-                    continue
-                try:
-                    v = float(v)
-                except (TypeError, ValueError):
-                    raise InputError(f"joint limit {name} = {pair!r}: {v!r} is not a number of degrees") from None
-                if math.isnan(v):
-                    raise InputError(f"joint limit {name} = {pair!r}: NaN is not allowed (degrees or +-inf)")
-                stops[2 * i + k] = math.radians(v)
-            if not stops[2 * i] < stops[2 * i + 1]:
-                raise InputError(f"joint limit {name} = [{math.degrees(stops[2 * i]):g}, "
-                                 f"{math.degrees(stops[2 * i + 1]):g}] deg: the low limit must be below the high one")
-        return stops
+        return self.interface.settings_array(event_mode, limits_deg)
 
     def kernel(self, name: str):
         """A generated function by name."""
@@ -247,4 +212,22 @@ def get_model(name: str) -> Model:
     if name not in MODELS:
         raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names(include_variants=True))}")
     module = importlib.import_module(f"beetleleg_gen.generated.{MODELS[name][0]}")
+    check_solver_sources(module)
     return Model(name, module)
+
+
+def check_solver_sources(module: ModuleType) -> None:
+    """Refuse a generated module rendered against other solver sources than the installed ones.
+
+    numba caches a kernel with the solver code it calls but watches only the
+    kernel's own file; a module whose ``SOLVER_SHA256`` differs from
+    :func:`beetleleg_gen.solvers.source_hash` could run stale solver code.
+
+    Raises
+    ------
+    StaleKernelsError
+        Naming the module and the command that fixes it (``make derive``).
+    """
+    if getattr(module, "SOLVER_SHA256", None) != solvers.source_hash():
+        raise StaleKernelsError(f"{module.__name__} was generated against other solver sources than "
+                                f"beetleleg_gen.solvers: run `make derive` (python -m beetleleg_gen.derive)")

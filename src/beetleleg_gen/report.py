@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import statistics
 
+from beetleleg_gen.solvers.layout import SOLVED as _SOLVED
 from beetleleg_gen.thesis_data import ThesisRow
 
 __all__ = ["QUANTITIES", "compare_row", "agreement", "thesis_bracket", "summary_grid", "md_table",
@@ -173,7 +174,6 @@ def md_table(header: list[str], rows: list[list[str]], align: str | None = None)
 # -- Markdown reports ------------------------------------------------------------------
 
 _COL_NAMES = {"time_ms": "time of travel", "xtravel_mm": "xtravel", "ytravel_mm": "ytravel"}
-_SOLVED = ("ok", "t2_tol")
 
 
 def _pct(v) -> str:

@@ -35,14 +35,9 @@ import numpy as np
 from beetleleg_gen.cli import ArgumentParser, run_cli
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
+from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RunSettings, settings_from  # noqa: F401
 
-__all__ = ["RunResult", "simulate", "run_kernel_inputs", "main"]
-
-#: default fixed RK4 step (ms)
-DEFAULT_STEP_MS = 0.1
-#: a run that has not stopped by then ends with stop_reason "max_time" (ms)
-DEFAULT_T_MAX_MS = 2000.0
-MAX_STEP_MS = 10.0
+__all__ = ["RunResult", "simulate", "main", "write_trajectory_csv"]
 
 
 @dataclass(frozen=True)
@@ -95,47 +90,11 @@ class RunResult:
         return d
 
 
-def run_kernel_inputs(model: Model, x_mm: float, y_mm: float, torque, friction=None,
-                      frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
-                      t_max_ms: float = DEFAULT_T_MAX_MS, params: dict | None = None,
-                      stops: np.ndarray | None = None):
-    """Validate a run's inputs and turn them into the run kernel's arguments.
-
-    Returns
-    -------
-    mode : str
-        ``free`` or ``locked``.
-    y0, p, tau : numpy.ndarray
-        Initial state, parameters, joint torques (cgs).
-    t_f : float
-        Friction torque (dyne*cm), ``inf`` when no joint is held by friction.
-    h_s, t_max_s : float
-    """
-    h = check_finite("step_ms", step_ms, positive=True)
-    if h > MAX_STEP_MS:
-        raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
-    t_max = check_finite("t_max_ms", t_max_ms, positive=True)
-    p = model.params(params)
-    tau = model.torques(torque)
-    mode = model.run_mode(frictionless)
-    if mode == "locked":
-        t_f = model.friction_default if friction is None else check_finite(
-            "friction", friction, nonnegative=True, allow_inf=True)
-    else:
-        if friction is not None and model.friction_joint < 0:
-            raise InputError(f"friction applies to a joint held by friction; model {model.name} has none")
-        if friction is not None and frictionless:
-            raise InputError("give either friction or frictionless, not both")
-        t_f = math.inf
-    y0 = model.initial_state(x_mm, y_mm, p, stops)
-    return mode, y0, p, tau, t_f, h / 1000.0, t_max / 1000.0
-
-
 def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
              *, frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
              t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
              params: dict | None = None, event_mode: str = "located",
-             limits_deg: dict | None = None) -> RunResult:
+             limits_deg: dict | None = None, settings: RunSettings | None = None) -> RunResult:
     """Run one case from rest.
 
     Parameters
@@ -165,6 +124,8 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     limits_deg : dict, optional
         Joint limit overrides, degrees: ``{"theta2": (40, 150)}`` (see
         :meth:`~beetleleg_gen.kernels.Model.stop_settings`).
+    settings : RunSettings, optional
+        All of ``friction`` ... ``limits_deg`` at once (then give none of them separately).
 
     Returns
     -------
@@ -176,33 +137,38 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         Bad input: out-of-reach position, NaN, a non-positive step, ...
     """
     m = model if isinstance(model, Model) else get_model(model)
-    stops = m.stop_settings(event_mode, limits_deg)
-    mode, y0, p, tau, t_f, h, t_max = run_kernel_inputs(
-        m, x_mm, y_mm, torque, friction, frictionless, step_ms, t_max_ms, params, stops)
-    run = m.kernel(f"run_{mode}")
-    ncol = len(m.module.TRAJ_COLUMNS)
+    rs = settings_from(settings, friction=friction, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms,
+                   params=params, event_mode=event_mode, limits_deg=limits_deg).resolve(m)
+    ifc = m.interface
+    tau = m.torques(torque)
+    y0 = m.initial_state(x_mm, y_mm, rs.params, rs.kernel_settings)
+    s = rs.settings
     y_end = np.empty(2 * m.n)
-    out = np.empty(len(m.module.OUT_FIELDS))
-    run(y0, p, tau, t_f, stops, h, t_max, np.empty((0, ncol)), y_end, out)
+    out = ifc.out_buffer()
+
+    def run(traj):
+        m.kernel("run")(rs.mode_code, y0, rs.params, tau, rs.t_f, rs.kernel_settings, s.h_s, s.t_max_s, traj,
+                        y_end, out)
+        return ifc.decode_runs(out)
+
+    r = run(ifc.trajectory_buffer(0))
     traj = None
     if trajectory:
-        rows = int(out[6]) + 2
-        buf = np.empty((rows, ncol))
-        run(y0, p, tau, t_f, stops, h, t_max, buf, y_end, out)
-        traj = buf[: int(out[7])].copy()
-    v = m.kernel("body_velocity")(y_end, p)
-    locked = mode == "locked"
+        buf = ifc.trajectory_buffer(int(r["steps"][0]) + 2)
+        r = run(buf)
+        traj = buf[: int(r["rows"][0])].copy()
+    v = m.kernel("body_velocity")(y_end, rs.params)
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
-        t_f=float(t_f) if m.friction_joint >= 0 and locked else None, frictionless=bool(frictionless),
-        step_ms=float(step_ms), event_mode=event_mode, time_ms=float(out[1] * 1e3),
-        xtravel_mm=float((out[4] - out[2]) * 10.0), ytravel_mm=float((out[5] - out[3]) * 10.0),
-        stop_reason=m.stop_reasons[int(out[0])], steps=int(out[6]),
+        t_f=float(rs.t_f) if rs.locked else None, frictionless=bool(s.frictionless),
+        step_ms=float(s.step_ms), event_mode=s.event_mode, time_ms=float(r["time_ms"][0]),
+        xtravel_mm=float(r["xtravel_mm"][0]), ytravel_mm=float(r["ytravel_mm"][0]),
+        stop_reason=m.stop_reasons[int(r["reason"][0])], steps=int(r["steps"][0]),
         initial_angles_deg=tuple(math.degrees(a) for a in y0[: m.n]),
         final_angles_deg=tuple(math.degrees(a) for a in y_end[: m.n]),
         final_state=tuple(float(v_) for v_ in y_end),
         final_body_velocity_cm_s=(float(v[0]), float(v[1])),
-        hold_torque_end=float(out[8]) if locked else None,
+        hold_torque_end=float(r["hold_torque_end"][0]) if rs.locked else None,
         trajectory=traj, trajectory_columns=tuple(m.module.TRAJ_COLUMNS) if trajectory else (),
     )
 
@@ -211,15 +177,10 @@ def write_trajectory_csv(result: RunResult, path: str | Path) -> None:
     """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically."""
     if result.trajectory is None:
         raise InputError("this result has no trajectory: run with trajectory=True")
-    m = get_model(result.model)
-    n = m.n
+    table = get_model(result.model).interface.trajectory_table(result.trajectory)
     path = Path(path)
-    header = (["t_ms"] + [f"theta{i + 1}_deg" for i in range(n)] + [f"dtheta{i + 1}_rad_s" for i in range(n)]
-              + ["body_x_mm", "body_y_mm", "hold_torque_dyne_cm"])
-    tr = result.trajectory
-    cols = [tr[:, 0] * 1e3] + [np.degrees(tr[:, 1 + i]) for i in range(n)] \
-        + [tr[:, 1 + n + i] for i in range(n)] + [tr[:, 2 * n + 1] * 10, tr[:, 2 * n + 2] * 10, tr[:, 2 * n + 3]]
-    data = np.column_stack(cols)
+    header = [name for name, _ in table]
+    data = np.column_stack([values for _, values in table])
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"cannot write trajectory {path}: folder {parent} does not exist")

@@ -39,12 +39,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from beetleleg_gen import plots, report
-from beetleleg_gen.batch import kernel_scalars, max_threads, run_batch, set_threads
+from beetleleg_gen.batch import max_threads, run_batch, set_threads
 from beetleleg_gen.cli import ArgumentParser, run_cli
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import check_finite, get_model, model_names
 from beetleleg_gen.output import OutputFolder, csv_text, json_text
-from beetleleg_gen.simulate import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, simulate, write_trajectory_csv
+from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RunSettings
+from beetleleg_gen.simulate import simulate, write_trajectory_csv
 from beetleleg_gen.thesis_data import load_rows
 from beetleleg_gen.tune import SOLVED, TuneSettings, tune
 
@@ -504,12 +505,11 @@ def write_thesis(out: OutputFolder, study: dict, formats, settings: TuneSettings
 def _write_trajectory_pngs(out, trajs, figs):
     for model, (r, legs) in trajs:
         name = f"trajectory_{model}.png"
-        tr = r.trajectory
-        n = get_model(model).n
+        tc = get_model(model).interface.trajectory_columns(r.trajectory)
         plots.plot_trajectory(out.path(name),
                               f"Body trajectory, {model}: ({r.x_mm:g},{r.y_mm:g}) mm, T2 = {r.T2:.6g}, "
-                              f"ytravel = {r.ytravel_mm:+.4f} mm", tr[:, 2 * n + 1] * 10.0, tr[:, 2 * n + 2] * 10.0,
-                              legs, tr[:, 0] * 1e3)
+                              f"ytravel = {r.ytravel_mm:+.4f} mm", tc["body_x_cm"] * 10.0, tc["body_y_cm"] * 10.0,
+                              legs, tc["t_s"] * 1e3)
         out.adopt(name)
         figs.append(("trajectory", name, f"body trajectory, {model}, ({r.x_mm:g},{r.y_mm:g}), T2 = {r.T2:.6g}"))
 
@@ -672,16 +672,10 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     models = parse_models(args.model)
     formats = parse_formats(args.format)
-    check_finite("--step-ms", args.step_ms, positive=True)
-    if args.step_ms > MAX_STEP_MS:
-        raise InputError(f"--step-ms = {args.step_ms:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
-    check_finite("--t-max-ms", args.t_max_ms, positive=True)
-    kernel_scalars(args.step_ms, args.t_max_ms)
+    RunSettings(step_ms=args.step_ms, t_max_ms=args.t_max_ms, threads=args.threads)   # validated once, here
     check_finite("--tune-tol-mm", args.tune_tol_mm, positive=True)
     check_finite("--tune-tol-T2", args.tune_tol_T2, nonnegative=True)
     check_finite("--tune-step", args.tune_step, positive=True)
-    if args.threads is not None and not 1 <= args.threads <= max_threads():
-        raise InputError(f"--threads {args.threads} is not allowed: give 1..{max_threads()} (this machine)")
     lo, hi = parse_range("--tune-range", args.tune_range)
     settings = TuneSettings(T2_lo=lo, T2_hi=hi, T2_step=args.tune_step, tol_mm=args.tune_tol_mm,
                             tol_T2=args.tune_tol_T2)

@@ -52,18 +52,13 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from beetleleg_gen.batch import (broadcast_cases, chunked, initial_states, kernel_scalars,
-                                 reason_labels)
+from beetleleg_gen.batch import broadcast_cases, chunked, initial_states, reason_labels, threads_of
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model
-from beetleleg_gen.simulate import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS
+from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RunSettings, settings_from
+from beetleleg_gen.solvers.layout import SOLVED, TUNE_STATUS
 
 __all__ = ["TuneSettings", "TuneResult", "TUNE_STATUS", "tune", "SOLVED"]
-
-#: statuses of a tuned position, as the generated kernels number them
-TUNE_STATUS = ("ok", "no_bracket", "jump", "t2_tol", "maxiter", "nan")
-#: statuses that come with a T2: ok, or converged on T2 only (t2_tol)
-SOLVED = ("ok", "t2_tol")
 
 
 @dataclass(frozen=True)
@@ -166,12 +161,12 @@ class TuneResult:
 
 def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
     names = reason_labels(model) if signed else model.stop_reasons
-    return tuple(names[int(c)] if np.isfinite(c) else "" for c in codes)
+    return tuple(names[int(c)] if np.isfinite(c) and c >= 0 else "" for c in codes)
 
 
 def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | None = None,
          frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
-         params: dict | None = None, progress=None) -> TuneResult:
+         params: dict | None = None, progress=None, run_settings: RunSettings | None = None) -> TuneResult:
     """Tune T2 for ytravel = 0 at each body position, in parallel over positions.
 
     Parameters
@@ -187,6 +182,8 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
         As for :func:`~beetleleg_gen.simulate.simulate`.
     progress : callable, optional
         ``progress(done, total)`` after each chunk of positions.
+    run_settings : RunSettings, optional
+        How each run integrates and stops (instead of ``frictionless`` ... ``params``).
 
     Returns
     -------
@@ -194,38 +191,38 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     """
     m = model if isinstance(model, Model) else get_model(model)
     mod = m.module
+    ifc = m.interface
     s = settings or TuneSettings()
-    h, t_max = kernel_scalars(step_ms, t_max_ms)
-    mode = m.run_mode(frictionless)
-    (xs, ys), tfs = broadcast_cases(m, mode, t_f, x_mm=x_mm, y_mm=y_mm)
+    rset = settings_from(run_settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params)
+    rs = rset.resolve(m)
+    (xs, ys), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm)
     n = len(xs)
-    p = m.params(params)
-    y0s, start = initial_states(m, xs, ys, params)
+    y0s, start = initial_states(m, xs, ys, dict(rset.params), rs.kernel_settings)
     idx = np.array([i for i, st in enumerate(start) if st == "ok"], dtype=np.int64)
-    nf = len(mod.TUNE_FIELDS)
-    res = np.full((len(idx), nf), np.nan)
+    res = ifc.tune_buffer(len(idx))
     y_ends = np.full((len(idx), mod.N_STATE), np.nan)
     y0 = np.ascontiguousarray(y0s[idx])
-    ps = np.tile(p, (len(idx), 1))
+    ps = np.tile(rs.params, (len(idx), 1))
     tf_run = np.ascontiguousarray(tfs[idx])
     grid = s.grid()
-    kernel = getattr(mod, f"tune_{mode}")
+    kernel = m.kernel("tune")
     old_chunk = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(1)  # positions differ in cost: hand them out one by one
     try:
-        for sl in chunked(len(idx), progress, 16):
-            kernel(y0[sl], ps[sl], tf_run[sl], mod.STOPS, h, t_max, grid, float(s.tol_mm), float(s.tol_T2),
-                   int(s.maxiter), y_ends[sl], res[sl])
-            if progress is not None:
-                progress(sl.stop, len(idx))
+        with threads_of(rset):
+            for sl in chunked(len(idx), progress, 16):
+                kernel(rs.mode_code, y0[sl], ps[sl], tf_run[sl], rs.kernel_settings, rset.h_s, rset.t_max_s, grid,
+                       float(s.tol_mm), float(s.tol_T2), int(s.maxiter), y_ends[sl], res[sl])
+                if progress is not None:
+                    progress(sl.stop, len(idx))
     finally:
         numba.set_parallel_chunksize(old_chunk)
-    full = np.full((n, nf), np.nan)
+    full = ifc.tune_buffer(n)
     full[idx] = res
-    col = {name: full[:, k] for k, name in enumerate(mod.TUNE_FIELDS)}
+    col = ifc.decode_tunes(full)
     status = list(start)
-    for k, i in enumerate(idx):
-        status[i] = mod.TUNE_STATUS[int(res[k, 0])]
+    for i in idx:
+        status[i] = TUNE_STATUS[int(col["status"][i])]
     solved = np.array([st in SOLVED for st in status], dtype=bool)
 
     def ints(a):
@@ -233,11 +230,11 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
 
     fields = {
         "T2": np.where(solved, col["T2"], np.nan),
-        "time_ms": col["t_end_s"] * 1e3,
-        "xtravel_mm": (col["x_end_cm"] - col["x_start_cm"]) * 10.0,
-        "ytravel_mm": (col["y_end_cm"] - col["y_start_cm"]) * 10.0,
+        "time_ms": col["time_ms"],
+        "xtravel_mm": col["xtravel_mm"],
+        "ytravel_mm": col["ytravel_mm"],
         "stop_reasons": _reason_names(m, col["reason"]),
-        "hold_torque_end": col["hold_torque_end"] if mode == "locked" else np.full(n, np.nan),
+        "hold_torque_end": col["hold_torque_end"] if rs.locked else np.full(n, np.nan),
         "T2_lo": col["T2_lo"], "T2_hi": col["T2_hi"],
         "ytravel_lo_mm": col["ytravel_lo_mm"], "ytravel_hi_mm": col["ytravel_hi_mm"],
         "reason_lo": _reason_names(m, col["reason_lo"], True), "reason_hi": _reason_names(m, col["reason_hi"], True),
@@ -245,12 +242,13 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
         "T2_stops_at_start": col["T2_stops_at_start"],
         "runs": ints(col["runs"]), "iterations": ints(col["iterations"]),
         "scan_reason_changes": ints(col["scan_reason_changes"]),
-        "steps": ints(col["steps"]),
+        "steps": col["steps"],
     }
     for k in ("time_ms", "xtravel_mm", "ytravel_mm"):
         fields[k] = np.where(solved, fields[k], np.nan)
     y_end = np.full((n, mod.N_STATE), np.nan)
     y_end[idx] = y_ends
     fields["y_end"] = y_end
-    return TuneResult(model=m.name, mode=mode, settings=s, step_ms=float(step_ms), x_mm=xs.copy(), y_mm=ys.copy(),
-                      t_f=tfs if mode == "locked" else np.full(n, np.nan), status=tuple(status), fields=fields)
+    return TuneResult(model=m.name, mode=rs.mode, settings=s, step_ms=float(rset.step_ms), x_mm=xs.copy(),
+                      y_mm=ys.copy(), t_f=tfs if rs.locked else np.full(n, np.nan), status=tuple(status),
+                      fields=fields)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import re
+import shutil
 
 import pytest
 
@@ -33,7 +34,7 @@ def test_each_file_says_it_is_generated_from_which_spec_and_template(rendered):
     for name, text in rendered.items():
         head = "\n".join(text.splitlines()[:8])
         assert "GENERATED FILE -- DO NOT EDIT" in head
-        assert "Template:" in head
+        assert re.search(r"Templates?:", head)
         if name != "__init__.py":
             assert re.search(r"Spec:\s+derive/models/\w+\.toml", head)
             assert re.search(r"sha256 [0-9a-f]{64}", head)
@@ -72,8 +73,20 @@ def test_changing_a_template_changes_the_inputs_hash(tmp_path, monkeypatch):
     spec = load_spec(MODELS_DIR / "two_link.toml")
     before = cg.inputs_hash(spec)
     fake = tmp_path / "templates"
-    fake.mkdir()
-    for p in cg.TEMPLATE_DIR.glob("*.jinja"):
-        (fake / p.name).write_text(p.read_text() + ("\n" if p.name == "util.jinja" else ""))
+    shutil.copytree(cg.TEMPLATE_DIR, fake)
     monkeypatch.setattr(cg, "TEMPLATE_DIR", fake)
+    assert cg.inputs_hash(spec) == before                 # a copy hashes the same
+    run = fake / "solver" / "run.jinja"
+    run.write_text(run.read_text() + "\n")
+    assert cg.inputs_hash(spec) != before
+
+
+def test_changing_the_runtime_solver_sources_changes_the_inputs_hash(monkeypatch):
+    import beetleleg_gen.derive.codegen as cg
+    from beetleleg_gen import solvers
+    from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
+
+    spec = load_spec(MODELS_DIR / "two_link.toml")
+    before = cg.inputs_hash(spec)
+    monkeypatch.setattr(solvers, "source_hash", lambda: "0" * 64)
     assert cg.inputs_hash(spec) != before

@@ -47,7 +47,7 @@ def test_free_rhs_solves_the_equations_of_motion(eoms, model):
         tau = rng.uniform(-2000, 2000, m.n)
         M = _numeric(eom, eom.M, q, qd)
         F = _numeric(eom, eom.forcing(), q, qd, tau).ravel()
-        dy = m.kernel("rhs_free")(0.0, np.concatenate([q, qd]), p, tau)
+        dy = m.kernel("rhs")(m.module.MODE_FREE, 0.0, np.concatenate([q, qd]), p, tau)
         np.testing.assert_allclose(dy[: m.n], qd)
         np.testing.assert_allclose(M @ dy[m.n:], F, rtol=1e-9, atol=1e-9 * np.abs(F).max())
 
@@ -61,15 +61,16 @@ def test_locked_rhs_and_hold_torque_match_the_symbolic_hold_torque(eoms):
         q = rng.uniform(0.3, 2.5, 3)
         qd = np.array([rng.uniform(-20, 20), rng.uniform(-20, 20), 0.0])
         tau = np.array([0.0, rng.uniform(500, 2000), 0.0])
-        dy, aux = np.empty(6), np.empty(3)
-        m.kernel("eval_locked")(np.concatenate([q, qd]), p, tau, dy, aux)
+        mod = m.module
+        dy, aux = np.empty(mod.N_STATE), np.empty(mod.N_AUX)
+        m.kernel("eval_rhs")(mod.MODE_LOCKED, np.concatenate([q, qd]), p, tau, dy, aux)
         expect = float(_numeric(eom, sp.Matrix([hold]), q, qd, tau)[0, 0])
-        assert abs(aux[0] - expect) <= 1e-9 * max(1.0, abs(expect))
+        assert abs(aux[mod.AUX_HOLD_TORQUE] - expect) <= 1e-9 * max(1.0, abs(expect))
         assert dy[2] == 0.0 and dy[5] == 0.0
         # the hold torque applied to the free system reproduces the locked accelerations
         tau_h = tau.copy()
-        tau_h[2] = aux[0]
-        dy_free = m.kernel("rhs_free")(0.0, np.concatenate([q, qd]), p, tau_h)
+        tau_h[2] = aux[mod.AUX_HOLD_TORQUE]
+        dy_free = m.kernel("rhs")(mod.MODE_FREE, 0.0, np.concatenate([q, qd]), p, tau_h)
         np.testing.assert_allclose(dy_free[3:5], dy[3:5], rtol=1e-9)
         assert abs(dy_free[5]) < 1e-8 * np.abs(dy_free[3:5]).max()
 

@@ -67,7 +67,8 @@ def test_joint_limit_overrides_act_alike_in_batch_and_single_runs(event_mode):
         one = simulate("two-link", r.x_mm, r.y_mm, r.T2, event_mode=event_mode, limits_deg=lim)
         assert _bits([res.time_ms[i], res.xtravel_mm[i]]) == _bits([one.time_ms, one.xtravel_mm])
         assert res.time_ms[i] >= ref.time_ms[i]
-    assert get_model("two-link").module.STOPS[3] == pytest.approx(math.radians(140.0))   # the module is untouched
+    m = get_model("two-link")                                                             # the module is untouched
+    assert m.interface.limit(m.module.DEFAULT_SETTINGS, "theta2", "high") == pytest.approx(math.radians(140.0))
 
 
 def test_a_start_outside_overridden_limits_is_reported_as_such():

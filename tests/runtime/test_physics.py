@@ -47,12 +47,13 @@ def test_rk4_converges_at_fourth_order(model, mode, T, ns):
     p = m.params()
     tau = m.torques(1400.0)
     y0 = m.initial_state(6, 8, p)
-    step = m.kernel(f"rk4_step_{mode}")
+    step = m.kernel("rk4_step")
+    code = m.interface.mode_code(mode)
 
     def integrate(n):
         y = y0.copy()
         for _ in range(n):
-            y = step(y, T / n, p, tau)
+            y = step(code, y, T / n, p, tau)
         return y
 
     ref = integrate(6400)
@@ -66,13 +67,15 @@ def _scipy_run(model, mode, x, y, T2, t_f=math.inf):
     p = m.params()
     tau = m.torques(T2)
     y0 = m.initial_state(x, y, p)
-    ev = m.kernel(f"eval_{mode}")
-    stops = m.module.STOPS
-    ncon = m.module.N_CON
+    ev = m.kernel("eval_rhs")
+    code = m.interface.mode_code(mode)
+    mod = m.module
+    stops = mod.DEFAULT_SETTINGS
+    ncon = mod.N_CON
 
     def aux_of(yv):
-        dy, aux = np.empty(2 * m.n), np.empty(3)
-        ev(np.ascontiguousarray(yv), p, tau, dy, aux)
+        dy, aux = np.empty(2 * m.n), np.empty(mod.N_AUX)
+        ev(code, np.ascontiguousarray(yv), p, tau, dy, aux)
         return aux
 
     def make(k):
@@ -84,14 +87,15 @@ def _scipy_run(model, mode, x, y, T2, t_f=math.inf):
         g.direction = -1
         return g
 
-    rhs = m.kernel(f"rhs_{mode}")
-    sol = solve_ivp(lambda t, yv: rhs(t, yv, p, tau), (0, 1.0), y0, method="DOP853",
+    rhs = m.kernel("rhs")
+    sol = solve_ivp(lambda t, yv: rhs(code, t, yv, p, tau), (0, 1.0), y0, method="DOP853",
                     rtol=1e-12, atol=1e-12, events=[make(k) for k in range(ncon)])
     hits = [(ts[0], k) for k, ts in enumerate(sol.t_events) if len(ts)]
     t_end, k = min(hits)
     y_end = sol.y_events[k][0]
     a0, a1 = aux_of(y0), aux_of(y_end)
-    return t_end * 1e3, (a1[1] - a0[1]) * 10, (a1[2] - a0[2]) * 10, m.stop_reasons[k + 1]
+    bx, by = mod.AUX_BODY_X_CM, mod.AUX_BODY_Y_CM
+    return t_end * 1e3, (a1[bx] - a0[bx]) * 10, (a1[by] - a0[by]) * 10, m.stop_reasons[mod.REASON_FIRST_STOP + k]
 
 
 @pytest.mark.parametrize("model,x,y,T2,tf", [("two-link", 6, 8, 1450, None), ("two-link", 10, 8, 1650, None),

@@ -169,12 +169,12 @@ def test_validation_scores_the_blind_predictions_cell_by_cell():
 
 # -- the default model stays the default -----------------------------------------------------
 def test_forensics_does_not_change_the_default_models():
-    before = {n: (get_model(n).module.STOPS.copy(), get_model(n).module.DEFAULT_PARAMS.copy())
+    before = {n: (get_model(n).module.DEFAULT_SETTINGS.copy(), get_model(n).module.DEFAULT_PARAMS.copy())
               for n in ("two-link", "three-link", "three-link-printed")}
     F.score(BEST)
     F.evaluate(BEST.with_(record_ms=None, point="hip", g_cm_s2=980.0, step_ms=0.5), load_rows("7.3"))
     for n, (stops, params) in before.items():
-        assert np.array_equal(get_model(n).module.STOPS, stops)
+        assert np.array_equal(get_model(n).module.DEFAULT_SETTINGS, stops)
         assert np.array_equal(get_model(n).module.DEFAULT_PARAMS, params)
     child = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(_DEFAULT_CASES)],
                            capture_output=True, text=True, check=True)

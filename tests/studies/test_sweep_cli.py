@@ -122,11 +122,11 @@ BAD = [
     (["--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--friction", "-5"], "-5 is negative"),
     (["--x-mm", "6", "--y-mm", "8", "--torque", "nan"], "nan is not allowed"),
     (["--model", "four-link"], "'four-link' is not a model"),
-    (["--threads", "0"], "--threads 0"),
+    (["--threads", "0"], "threads = 0 is not allowed"),
     (["--format", "pdf"], "'pdf' is not a format"),
     (["--tune", "--x-mm", "6", "--y-mm", "8", "--tune-range", "3000:100"], "reversed"),
     (["--x-mm", "6", "--y-mm", "8"], "needs --torque"),
-    (["--step-ms", "-1"], "--step-ms = -1 must be > 0"),
+    (["--step-ms", "-1"], "step_ms = -1 must be > 0"),
 ]
 
 

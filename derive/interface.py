@@ -1,0 +1,130 @@
+"""The kernel interface of one model, as data: what its generated module declares by name.
+
+A generated module is called with arrays and returns arrays; every position in
+them has a name, declared here once and rendered into the module as constants
+(``S_THETA2_HIGH_RAD = 3``, ``INIT_BELOW_GROUND = 4`` ...). The templates use
+only those names, and the runtime reads the same tables back from the module
+(:mod:`beetleleg_gen.interface`). The solver-level layouts -- the run's ``out``
+fields, the tuner's result fields and statuses, the event modes -- do not
+depend on the model and are declared in :mod:`beetleleg_gen.solvers.layout`;
+this module adds the model's own:
+
+* the **settings** a run takes (joint-angle limits in rad, the body's minimum
+  height in cm, the event mode), with the spec's defaults;
+* the **stop table**: one row per stop constraint (name, kind, joint, side), in
+  the order of the model's ``STOP_REASONS[1:]``;
+* the **trajectory columns**, the **starting-pose statuses** and the **run
+  modes** (``free``; ``locked`` when a joint is held by friction).
+
+Examples
+--------
+>>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
+>>> ifc = model_interface(load_spec(MODELS_DIR / "three_link.toml"))
+>>> [(s.name, s.kind, s.joint, s.side) for s in ifc.stops][-2:]
+[('joint3_slip', 'hold_torque', 2, 'high'), ('joint3_slip', 'hold_torque', 2, 'low')]
+>>> [f.const for f in ifc.settings][:2], ifc.modes
+(['S_THETA1_LOW_RAD', 'S_THETA1_HIGH_RAD'], ('free', 'locked'))
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from beetleleg_gen.derive.spec import Spec
+from beetleleg_gen.solvers.layout import EVENT_LOCATED
+
+__all__ = ["Field", "StopConstraint", "ModelInterface", "model_interface"]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named position of a kernel array: ``name`` (with its unit), the constant ``const`` naming
+    its index in the generated module, and a default value where the array has defaults."""
+
+    name: str
+    const: str
+    default: float = math.nan
+
+
+@dataclass(frozen=True)
+class StopConstraint:
+    """One stop constraint: a run stops when its value reaches <= 0.
+
+    Attributes
+    ----------
+    name : str
+        The stop reason it gives (``theta2_max``, ``body_height``, ``joint3_slip``).
+    kind : str
+        ``joint_limit`` (an angle leaves its limits), ``height`` (the body reaches
+        its minimum height) or ``hold_torque`` (the torque needed to hold the
+        friction joint reaches +-t_f: it slips).
+    joint : int
+        The joint it concerns (0-based; -1 for ``height``).
+    side : str
+        ``low`` or ``high``: which bound is crossed.
+    setting : str
+        The settings constant holding its bound (empty for ``hold_torque``, whose
+        bound is the run's t_f argument).
+    """
+
+    name: str
+    kind: str
+    joint: int
+    side: str
+    setting: str = ""
+
+
+@dataclass(frozen=True)
+class ModelInterface:
+    """The model-specific named layouts of a generated module (see the module docstring)."""
+
+    settings: tuple[Field, ...]
+    stops: tuple[StopConstraint, ...]
+    trajectory: tuple[Field, ...]
+    init_status: tuple[Field, ...]
+    modes: tuple[str, ...]
+
+    @property
+    def limit_settings(self) -> tuple[Field, ...]:
+        """The settings a stop constraint compares with (all but the event mode)."""
+        return tuple(f for f in self.settings if f.name != "event_mode")
+
+    @property
+    def stop_reasons(self) -> tuple[str, ...]:
+        """``none``, each constraint's name in table order, then ``max_time``."""
+        return ("none",) + tuple(s.name for s in self.stops) + ("max_time",)
+
+
+def _const(prefix: str, name: str) -> str:
+    return f"{prefix}_{name.upper()}"
+
+
+def model_interface(spec: Spec) -> ModelInterface:
+    """The named layouts of ``spec``'s kernels."""
+    coords = [j.coordinate for j in spec.joints]
+    settings = []
+    stops = []
+    for i, j in enumerate(spec.joints):
+        lo, hi = (-math.inf, math.inf) if j.limits_deg is None else tuple(math.radians(v) for v in j.limits_deg)
+        for side, default in (("low", lo), ("high", hi)):
+            f = Field(f"{j.coordinate}_{side}_rad", _const("S", f"{j.coordinate}_{side}_rad"), default)
+            settings.append(f)
+            stops.append(StopConstraint(f"theta{i + 1}_{'min' if side == 'low' else 'max'}", "joint_limit", i,
+                                        side, f.const))
+    height = Field("min_height_cm", "S_MIN_HEIGHT_CM", spec.min_height_mm / 10.0)
+    settings.append(height)
+    stops.append(StopConstraint("body_height", "height", -1, "low", height.const))
+    settings.append(Field("event_mode", "S_EVENT_MODE", float(EVENT_LOCATED)))
+    held = [i for i, j in enumerate(spec.joints) if j.mode == "friction"]
+    for i in held:
+        for side in ("high", "low"):
+            stops.append(StopConstraint(f"joint{i + 1}_slip", "hold_torque", i, side))
+    traj_names = (["t_s"] + coords + ["d" + c for c in coords] + ["body_x_cm", "body_y_cm", "hold_torque"])
+    trajectory = tuple(Field(name, _const("TRAJ", name)) for name in traj_names)
+    init = (["ok", "unreachable"] + [f"{c}_limit" for c in coords] + ["below_ground"])
+    return ModelInterface(
+        settings=tuple(settings), stops=tuple(stops), trajectory=trajectory,
+        init_status=tuple(Field(name, _const("INIT", name)) for name in init),
+        modes=("free", "locked") if held else ("free",),
+    )

@@ -1,0 +1,196 @@
+"""The generated kernels' interface, read by name: encode a run's settings, decode its outputs.
+
+Every generated module declares the layout of each array its kernels take or
+return (``SETTINGS_FIELDS``, ``STOP_TABLE``, ``OUT_FIELDS``, ``TUNE_FIELDS``,
+``TRAJ_COLUMNS``, the status tuples; see :mod:`beetleleg_gen.derive.interface`
+and :mod:`beetleleg_gen.solvers.layout`). This is the one runtime module that
+turns those arrays into named quantities with units -- times in ms, lengths in
+mm, angles in degrees where a user reads them -- and back; no other runtime
+module indexes a kernel array by number.
+
+Examples
+--------
+>>> from beetleleg_gen.kernels import get_model
+>>> ifc = KernelInterface.of(get_model("two-link").module)
+>>> s = ifc.settings_array("grid_after", {"theta2": (None, 150.0)})
+>>> round(float(np.degrees(ifc.limit(s, "theta2", "high"))), 6), ifc.event_mode(s)
+(150.0, 'grid_after')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+
+from beetleleg_gen.errors import InputError
+
+__all__ = ["KernelInterface", "STATE_RATE_UNIT"]
+
+#: unit of the joint rates in the trajectory (they are written as the kernels give them)
+STATE_RATE_UNIT = "rad_s"
+
+
+@dataclass(frozen=True)
+class KernelInterface:
+    """The named layouts of one generated module, with encoders and decoders.
+
+    Attributes
+    ----------
+    module : module
+        The generated kernel module.
+    """
+
+    module: ModuleType
+
+    @classmethod
+    def of(cls, module: ModuleType) -> "KernelInterface":
+        """The interface of ``module`` (cheap: it only reads the module's constants)."""
+        return cls(module)
+
+    # -- names ----------------------------------------------------------------------------------
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        return self.module.COORDINATES
+
+    @property
+    def stop_reasons(self) -> tuple[str, ...]:
+        return self.module.STOP_REASONS
+
+    def mode_code(self, mode: str) -> int:
+        """The kernels' ``mode`` argument for a run mode name (``free``, ``locked``)."""
+        return self.module.RUN_MODES.index(mode)
+
+    def _setting(self, name: str) -> int:
+        return self.module.SETTINGS_FIELDS.index(name)
+
+    # -- settings ---------------------------------------------------------------------------------
+    def settings_array(self, event_mode: str = "located", limits_deg: dict | None = None) -> np.ndarray:
+        """A run's settings array: the spec's stops with ``event_mode`` and ``limits_deg`` applied (a copy).
+
+        ``limits_deg`` overrides joint limits: ``{"theta2": (40, 150)}`` (degrees; a side given as
+        None keeps the spec's value, ``-inf``/``inf`` removes it).
+
+        Raises
+        ------
+        InputError
+            An unknown event mode or coordinate, a side that is not a number, or low >= high.
+        """
+        modes = self.module.EVENT_MODES
+        if event_mode not in modes:
+            raise InputError(f"event mode {event_mode!r}; allowed: {', '.join(modes)}")
+        s = self.module.DEFAULT_SETTINGS.copy()
+        s[self._setting("event_mode")] = modes.index(event_mode)
+        coords = self.coordinates
+        for name, pair in (limits_deg or {}).items():
+            if name not in coords:
+                raise InputError(f"joint limit for unknown coordinate {name!r}; allowed: {', '.join(coords)}")
+            try:
+                lo, hi = pair
+            except (TypeError, ValueError):
+                raise InputError(f"joint limit {name} = {pair!r} must be a pair (low, high) in degrees") from None
+            for side, v in (("low", lo), ("high", hi)):
+                if v is None:
+                    continue
+                try:
+                    v = float(v)
+                except (TypeError, ValueError):
+                    raise InputError(f"joint limit {name} = {pair!r}: {v!r} is not a number of degrees") from None
+                if math.isnan(v):
+                    raise InputError(f"joint limit {name} = {pair!r}: NaN is not allowed (degrees or +-inf)")
+                s[self._setting(f"{name}_{side}_rad")] = math.radians(v)
+            lo_r, hi_r = self.limit(s, name, "low"), self.limit(s, name, "high")
+            if not lo_r < hi_r:
+                raise InputError(f"joint limit {name} = [{math.degrees(lo_r):g}, {math.degrees(hi_r):g}] deg: "
+                                 "the low limit must be below the high one")
+        return s
+
+    def limit(self, settings: np.ndarray, coordinate: str, side: str) -> float:
+        """The ``low``/``high`` limit (rad) of ``coordinate`` in a settings array."""
+        return float(settings[self._setting(f"{coordinate}_{side}_rad")])
+
+    def min_height_cm(self, settings: np.ndarray) -> float:
+        """The body's minimum height (cm) in a settings array."""
+        return float(settings[self._setting("min_height_cm")])
+
+    def event_mode(self, settings: np.ndarray) -> str:
+        """The event mode's name in a settings array."""
+        return self.module.EVENT_MODES[int(settings[self._setting("event_mode")])]
+
+    def out_buffer(self, rows: int | None = None) -> np.ndarray:
+        """An ``out`` buffer for one run (``rows`` None) or ``rows`` runs, NaN-filled."""
+        n = len(self.module.OUT_FIELDS)
+        return np.full(n if rows is None else (rows, n), np.nan)
+
+    def tune_buffer(self, rows: int) -> np.ndarray:
+        """A result buffer for ``rows`` tuned positions, NaN-filled."""
+        return np.full((rows, len(self.module.TUNE_FIELDS)), np.nan)
+
+    def trajectory_buffer(self, rows: int) -> np.ndarray:
+        """A trajectory buffer of ``rows`` rows (0: record nothing)."""
+        return np.empty((rows, len(self.module.TRAJ_COLUMNS)))
+
+    # -- outputs ----------------------------------------------------------------------------------
+    def _fields(self, names: tuple[str, ...], arr: np.ndarray, offset: int = 0) -> dict[str, np.ndarray]:
+        a = np.atleast_2d(arr)
+        return {name: a[:, offset + k] for k, name in enumerate(names)}
+
+    def decode_runs(self, outs: np.ndarray) -> dict[str, np.ndarray]:
+        """Named results of run kernels' ``out`` rows (one row or a 2-D array of rows).
+
+        Returns
+        -------
+        dict
+            ``reason`` (int; an index into STOP_REASONS), ``time_ms``, ``xtravel_mm``,
+            ``ytravel_mm``, ``steps`` and ``rows`` (int), ``hold_torque_end`` (dyne*cm), and
+            the raw fields by their names (``t_end_s``, ``x_start_cm`` ...). Rows that did not
+            run (NaN) give reason/steps -1 and NaN quantities.
+        """
+        f = self._fields(self.module.OUT_FIELDS, outs)
+        return _physical(f)
+
+    def decode_tunes(self, results: np.ndarray) -> dict[str, np.ndarray]:
+        """Named results of tuner rows: every TUNE_FIELDS name, then the tuned run as :meth:`decode_runs`
+        (``time_ms`` ...), and ``status`` (int; an index into TUNE_STATUS, -1 where NaN)."""
+        mod = self.module
+        own = mod.TUNE_FIELDS[:mod.TUNE_RUN_OUT]
+        f = self._fields(own, results)
+        run = _physical(self._fields(mod.OUT_FIELDS, results, mod.TUNE_RUN_OUT))
+        f["status"] = _ints(f["status"])
+        return {**run, **f}
+
+    def trajectory_columns(self, traj: np.ndarray) -> dict[str, np.ndarray]:
+        """The trajectory's columns by their kernel names (``t_s``, ``theta1``, ``body_x_cm`` ...)."""
+        return {name: traj[:, k] for k, name in enumerate(self.module.TRAJ_COLUMNS)}
+
+    def trajectory_table(self, traj: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        """The trajectory as a user reads it: ``(header, values)`` per column, the unit in the header.
+
+        Time in ms, angles in degrees, rates in rad/s, body position in mm, holding
+        torque in dyne*cm.
+        """
+        c = self.trajectory_columns(traj)
+        coords = self.coordinates
+        cols = [("t_ms", c["t_s"] * 1e3)]
+        cols += [(f"{q}_deg", np.degrees(c[q])) for q in coords]
+        cols += [(f"d{q}_{STATE_RATE_UNIT}", c["d" + q]) for q in coords]
+        cols += [("body_x_mm", c["body_x_cm"] * 10.0), ("body_y_mm", c["body_y_cm"] * 10.0),
+                 ("hold_torque_dyne_cm", c["hold_torque"])]
+        return cols
+
+
+def _ints(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(a), a, -1).astype(np.int64)
+
+
+def _physical(f: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    out = dict(f)
+    out["reason"] = _ints(f["reason"])
+    out["steps"] = _ints(f["steps"])
+    out["rows"] = _ints(f["rows"])
+    out["time_ms"] = f["t_end_s"] * 1e3
+    out["xtravel_mm"] = (f["x_end_cm"] - f["x_start_cm"]) * 10.0
+    out["ytravel_mm"] = (f["y_end_cm"] - f["y_start_cm"]) * 10.0
+    return out

@@ -1,0 +1,273 @@
+"""How a run integrates and when it stops: one validated settings object, the defaults in one place.
+
+:class:`RunSettings` holds what every kind of run shares -- the RK4 step, the
+give-up time, where a run ends when a stop constraint is crossed (event mode),
+joint-limit and parameter overrides, the friction joint's torque or its
+release, and the number of threads for batch work. It validates its values
+when made (one-line :class:`~beetleleg_gen.errors.InputError` naming the value
+and what is allowed) and :meth:`RunSettings.resolve` checks them against a
+model and turns them into the kernels' arguments. :func:`~beetleleg_gen.simulate.simulate`,
+:func:`~beetleleg_gen.batch.run_batch`, :func:`~beetleleg_gen.tune.tune` and the
+sweep all use it.
+
+Examples
+--------
+>>> s = RunSettings(step_ms=0.05, event_mode="grid_after")
+>>> s.h_s, s.t_max_s
+(5e-05, 2.0)
+>>> from beetleleg_gen.kernels import get_model
+>>> r = s.resolve(get_model("three-link"))
+>>> r.mode, r.t_f
+('locked', 10.0)
+>>> RunSettings(step_ms=0)
+Traceback (most recent call last):
+...
+beetleleg_gen.errors.InputError: step_ms = 0 must be > 0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from beetleleg_gen.errors import InputError
+from beetleleg_gen.interface import KernelInterface
+
+if TYPE_CHECKING:  # pragma: no cover
+    from beetleleg_gen.kernels import Model
+
+__all__ = ["RunSettings", "ResolvedSettings", "settings_from", "DEFAULT_STEP_MS", "DEFAULT_T_MAX_MS", "MAX_STEP_MS",
+           "EVENT_MODES", "check_finite"]
+
+#: default fixed RK4 step (ms)
+DEFAULT_STEP_MS = 0.1
+#: a run that has not stopped by then ends with stop_reason "max_time" (ms)
+DEFAULT_T_MAX_MS = 2000.0
+#: the largest RK4 step accepted (ms)
+MAX_STEP_MS = 10.0
+#: where a run ends when a stop constraint is crossed inside a step
+EVENT_MODES = ("located", "grid_before", "grid_after")
+
+
+def check_finite(name: str, value, *, positive: bool = False, nonnegative: bool = False,
+                 allow_inf: bool = False) -> float:
+    """Validate one number from a user; raise :class:`InputError` naming it otherwise.
+
+    Examples
+    --------
+    >>> check_finite("friction", "inf", allow_inf=True)
+    inf
+    """
+    if isinstance(value, bool):
+        raise InputError(f"{name} = {value!r} is not a number")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} = {value!r} is not a number") from None
+    if math.isnan(x):
+        raise InputError(f"{name} = nan is not allowed: give a finite number")
+    if math.isinf(x) and not (allow_inf and x > 0):
+        raise InputError(f"{name} = {x} is not allowed: give a finite number")
+    if positive and not x > 0:
+        raise InputError(f"{name} = {x:g} must be > 0")
+    if nonnegative and not x >= 0:
+        raise InputError(f"{name} = {x:g} must be >= 0")
+    return x
+
+
+def _pairs(name: str, mapping) -> tuple:
+    """A mapping given by a user as a sorted tuple of items (hashable, order-free)."""
+    if mapping is None:
+        return ()
+    if isinstance(mapping, tuple) and all(isinstance(kv, tuple) and len(kv) == 2 for kv in mapping):
+        mapping = dict(mapping)
+    if not isinstance(mapping, dict):
+        raise InputError(f"{name} = {mapping!r} must be a mapping of names to values, e.g. {{'l1_cm': 1.04}}")
+    for k in mapping:
+        if not isinstance(k, str):
+            raise InputError(f"{name}: key {k!r} must be a name (a string)")
+    return tuple(sorted(mapping.items()))
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How runs integrate and stop. Times in ms, torques in dyne*cm, angles in degrees.
+
+    Attributes
+    ----------
+    step_ms : float
+        Fixed RK4 step, in (0, :data:`MAX_STEP_MS`] ms.
+    t_max_ms : float
+        A run not stopped by then ends with stop reason ``max_time``, ms.
+    event_mode : str
+        ``located`` (default): a stop is found inside the step by root finding;
+        ``grid_before`` / ``grid_after``: the run ends on the grid point before / after it.
+    limits_deg : mapping, optional
+        Joint-limit overrides in degrees, ``{"theta2": (40, 150)}``; a side None keeps the spec's.
+    params : mapping, optional
+        Model parameter overrides by name, cgs (``{"l1_cm": 1.04}``).
+    friction : float, optional
+        Friction torque t_f at the joint held by friction (dyne*cm, ``inf``: never slips);
+        None: the spec's default. Only for a model with a friction joint.
+    frictionless : bool
+        Let the friction joint turn freely instead (no friction, no slip stop).
+    threads : int, optional
+        Threads for batch and tuning kernels (None: all numba may use).
+    """
+
+    step_ms: float = DEFAULT_STEP_MS
+    t_max_ms: float = DEFAULT_T_MAX_MS
+    event_mode: str = "located"
+    limits_deg: tuple = field(default=())
+    params: tuple = field(default=())
+    friction: float | None = None
+    frictionless: bool = False
+    threads: int | None = None
+
+    def __post_init__(self):
+        h = check_finite("step_ms", self.step_ms, positive=True)
+        if h > MAX_STEP_MS:
+            raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
+        object.__setattr__(self, "step_ms", h)
+        object.__setattr__(self, "t_max_ms", check_finite("t_max_ms", self.t_max_ms, positive=True))
+        if self.event_mode not in EVENT_MODES:
+            raise InputError(f"event mode {self.event_mode!r}; allowed: {', '.join(EVENT_MODES)}")
+        object.__setattr__(self, "limits_deg", _pairs("limits_deg", self.limits_deg or None))
+        object.__setattr__(self, "params", _pairs("params", self.params or None))
+        if not isinstance(self.frictionless, (bool, np.bool_)):
+            raise InputError(f"frictionless = {self.frictionless!r} must be True or False")
+        if self.friction is not None:
+            object.__setattr__(self, "friction", check_finite("friction", self.friction, nonnegative=True,
+                                                              allow_inf=True))
+            if self.frictionless:
+                raise InputError("give either friction or frictionless, not both")
+        if self.threads is not None:
+            from beetleleg_gen.batch import max_threads
+
+            top = max_threads()
+            t = self.threads
+            if isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, np.integer)) or not 1 <= t <= top:
+                raise InputError(f"threads = {t!r} is not allowed: give an integer in [1, {top}]")
+
+    # -- derived -------------------------------------------------------------------------------
+    @property
+    def h_s(self) -> float:
+        """The RK4 step, s."""
+        return self.step_ms / 1000.0
+
+    @property
+    def t_max_s(self) -> float:
+        """The give-up time, s."""
+        return self.t_max_ms / 1000.0
+
+    def replace(self, **changes) -> "RunSettings":
+        """A copy with ``changes`` applied (validated again)."""
+        return replace(self, **changes)
+
+    def resolve(self, model: "Model") -> "ResolvedSettings":
+        """These settings checked against ``model`` and turned into the kernels' arguments.
+
+        Raises
+        ------
+        InputError
+            An unknown parameter or coordinate, a bad limit, or friction for a model
+            without a friction joint.
+        """
+        held = model.friction_joint >= 0
+        mode = "locked" if held and not self.frictionless else "free"
+        if self.friction is not None and not held:
+            raise InputError(f"friction applies to a joint held by friction; model {model.name} has none")
+        if self.frictionless and not held:
+            raise InputError(f"frictionless applies to a joint held by friction; model {model.name} has none")
+        t_f = (model.friction_default if self.friction is None else self.friction) if mode == "locked" \
+            else math.inf
+        ifc = KernelInterface.of(model.module)
+        return ResolvedSettings(
+            settings=self, model=model.name, mode=mode, mode_code=ifc.mode_code(mode),
+            params=model.params(dict(self.params)),
+            kernel_settings=ifc.settings_array(self.event_mode, dict(self.limits_deg)), t_f=t_f)
+
+
+def settings_from(settings: RunSettings | None, **given) -> RunSettings:
+    """``settings``, or a :class:`RunSettings` made from the keyword arguments of a run function.
+
+    The run functions take either ``settings=`` or the options one by one; a value given
+    both ways would be ignored, so that is an error. None (and an empty mapping) means
+    "not given".
+
+    Examples
+    --------
+    >>> settings_from(None, step_ms=0.05, friction=None).step_ms
+    0.05
+    >>> settings_from(RunSettings(), step_ms=0.05)
+    Traceback (most recent call last):
+    ...
+    beetleleg_gen.errors.InputError: give settings= or step_ms, not both
+    """
+    if settings is None:
+        return RunSettings(**{k: v for k, v in given.items() if v is not None})
+    if not isinstance(settings, RunSettings):
+        raise InputError(f"settings = {settings!r} must be a RunSettings")
+    defaults = RunSettings()
+    changed = [k for k, v in given.items()
+               if v is not None and not (isinstance(v, dict) and not v) and v != getattr(defaults, k)]
+    if changed:
+        raise InputError(f"give settings= or {', '.join(changed)}, not both")
+    return settings
+
+
+@dataclass(frozen=True)
+class ResolvedSettings:
+    """:class:`RunSettings` made concrete for one model: the run kernels' arguments.
+
+    Attributes
+    ----------
+    settings : RunSettings
+    model : str
+    mode : str
+        ``locked`` for a model with a friction joint (unless frictionless), else ``free``.
+    mode_code : int
+        The kernels' ``mode`` argument.
+    params : numpy.ndarray
+        Parameter vector (cgs, the model's PARAM_NAMES order).
+    kernel_settings : numpy.ndarray
+        The kernels' settings array (limits rad, minimum height cm, event mode).
+    t_f : float
+        Friction torque of a single run (dyne*cm); ``inf`` when no joint is held by friction.
+    """
+
+    settings: RunSettings
+    model: str
+    mode: str
+    mode_code: int
+    params: np.ndarray
+    kernel_settings: np.ndarray
+    t_f: float
+
+    @property
+    def locked(self) -> bool:
+        return self.mode == "locked"
+
+    def friction_per_case(self, t_f, n: int) -> np.ndarray:
+        """Friction torque of each of ``n`` cases (dyne*cm): ``t_f`` broadcast, or the resolved default.
+
+        Raises
+        ------
+        InputError
+            A value < 0 or NaN, or any value for a run mode without friction.
+        """
+        if self.mode == "locked":
+            if t_f is None:
+                return np.full(n, self.t_f)
+            from beetleleg_gen.batch import as_values
+
+            return np.broadcast_to(as_values("friction", t_f, nonnegative=True, allow_inf=True), (n,)).copy()
+        if t_f is not None:
+            arr = np.atleast_1d(np.asarray(t_f, dtype=float))
+            if not np.isnan(arr).all():
+                why = "runs frictionless here" if self.settings.frictionless else "has none"
+                raise InputError(f"friction applies to a joint held by friction; model {self.model} {why}")
+        return np.full(n, math.inf)
