@@ -25,7 +25,7 @@ def test_printed_variant_differs_only_by_the_tibia_mass_placement(eoms):
 
 
 def test_consequences_of_the_printed_coefficients_are_reported_for_every_three_link_row():
-    from beetleleg_gen.audit import consequences
+    from beetleleg_gen.derive.audit import consequences
     from beetleleg_gen.thesis_data import load_rows
 
     cons = consequences()

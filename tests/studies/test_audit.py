@@ -1,4 +1,4 @@
-"""The audit engine (derive.audit) pinned against the independent auditor's verdicts."""
+"""The audit (derive/audit/) pinned against the independent auditor's verdicts, and its command."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from beetleleg_gen.derive.audit import audit_items, placement_forensics, run_audit, structural_checks_printed
+from beetleleg_gen.derive.audit import audit_items, main, render_markdown, run_audit
 from beetleleg_gen.derive.thesis import load_printed
 
 ERRORS = {"slip", "propagates"}
@@ -110,7 +110,6 @@ def test_json_is_deterministic(result):
 
 
 def test_cli_bad_out(tmp_path, capsys):
-    from beetleleg_gen.audit import main
     from beetleleg_gen.cli import run_cli
     f = tmp_path / "file"
     f.write_text("x")
@@ -120,7 +119,6 @@ def test_cli_bad_out(tmp_path, capsys):
 
 
 def test_markdown_renders(result):
-    from beetleleg_gen.audit import render_markdown
     md = render_markdown(result)
     assert "### `5.11:a1`" in md and "mass-placement" in md
 

@@ -46,7 +46,7 @@ def test_thesis_study_csvs_are_unchanged(tmp_path):
 
 
 def test_audit_verdicts_are_unchanged(tmp_path):
-    from beetleleg_gen.audit import main
+    from beetleleg_gen.derive.audit import main
 
     assert main(["--out", str(tmp_path / "a")]) == 0
     data = json.loads((tmp_path / "a" / "audit.json").read_text(encoding="utf-8"))
