@@ -4,10 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import subprocess
+import sys
 
 import pytest
+import sympy as sp
 
 from beetleleg_gen.derive.audit import audit_items, main, render_markdown, run_audit
+from beetleleg_gen.derive.audit.derivation import STATED, derivation
+from beetleleg_gen.derive.audit.notation import COEFFICIENTS, assemble
+from beetleleg_gen.derive.audit.solved import solved_system
+from beetleleg_gen.derive.thesis import SYMBOLS as S
 from beetleleg_gen.derive.thesis import load_printed
 
 ERRORS = {"slip", "propagates"}
@@ -98,18 +105,18 @@ def test_mass_placement_finding(result):
     assert result["placement"]["two-link"]["all"] == ["m1 K: end, m1 P: end, m2 K: end, m2 P: end"]
 
 
-def test_structural_checks_on_printed(result):
+def test_printed_coefficients_pass_the_structural_checks(result):
     assert result["structural"] and all(result["structural"].values())
 
 
-def test_json_is_deterministic(result):
+def test_json_round_trips_to_the_same_text(result):
     from beetleleg_gen.output import json_text
     text = json_text(result)
     assert json.loads(text)["counts"] == result["counts"]
     assert json_text(json.loads(text)) == text
 
 
-def test_cli_bad_out(tmp_path, capsys):
+def test_cli_refuses_an_out_that_is_a_file_in_one_line(tmp_path, capsys):
     from beetleleg_gen.cli import run_cli
     f = tmp_path / "file"
     f.write_text("x")
@@ -118,7 +125,7 @@ def test_cli_bad_out(tmp_path, capsys):
     assert err.count("\n") == 1 and "error" in err
 
 
-def test_markdown_renders(result):
+def test_markdown_has_a_section_per_item_and_the_placement_finding(result):
     md = render_markdown(result)
     assert "### `5.11:a1`" in md and "mass-placement" in md
 
@@ -159,3 +166,36 @@ def test_alternative_readings_decide_between_ocr_and_author(items):
     assert right != c2.alternatives[0]
     fixed = dataclasses.replace(c2, alternatives=(right,))
     assert audit_items([fixed])["A.5:c2"]["verdict"] == "undecidable"
+
+
+def test_audit_command_is_an_alias_of_the_package_command():
+    import beetleleg_gen.audit as alias
+    from beetleleg_gen.derive import audit
+
+    assert alias.main is audit.main and alias.consequences is audit.consequences
+    helps = [subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True, text=True, check=True).stdout
+             for module in ("beetleleg_gen.audit", "beetleleg_gen.derive.audit")]
+    assert helps[0] == helps[1] and "--out" in helps[0]
+
+
+@pytest.mark.parametrize("model", ["two-link", "three-link"])
+def test_printed_notation_assembles_the_derived_equations(model):
+    """The derived coefficients, put into the thesis's notation, give back the derived M, C and G."""
+    der = derivation(model, STATED[model])
+    assert tuple(der.coefficients) == COEFFICIENTS[model]
+    M, C, G = assemble(model, der.coefficients.__getitem__, der.qd)
+    assert (M - der.M).applyfunc(sp.expand) == sp.zeros(der.n, der.n)
+    assert all(sp.expand(c - d) == 0 for c, d in zip(C, der.C))
+    assert all(sp.expand(g - d) == 0 for g, d in zip(G, der.G))
+
+
+@pytest.mark.parametrize("model,locked", [("two-link", False), ("three-link", False), ("three-link", True)])
+def test_solved_system_solves_the_rows_it_names(model, locked):
+    """M qdd + C + G at the solution for qdd gives back the torques (A.4: rows 1-2, ddth3 given)."""
+    system = solved_system(model)
+    qdd = system.locked_qdd if locked else system.qdd
+    solution = {S[f"ddth{i + 1}"]: q for i, q in enumerate(qdd) if q != S[f"ddth{i + 1}"]}
+    symbols = set().union(*(q.free_symbols for q in qdd), *(r.free_symbols for r in system.rows))
+    at = {s: sp.Rational(k + 2, k + 5) for k, s in enumerate(sorted(symbols, key=str))}
+    for i, row in enumerate(system.rows[:2] if locked else system.rows):
+        assert sp.simplify(row.xreplace(solution).xreplace(at) - S[f"T{i + 1}"].xreplace(at)) == 0
