@@ -56,7 +56,7 @@ def _summary_sections(result: dict) -> list[str]:
            "Mallysetty (1992), chapters 4, 5 and appendix A, as transcribed in "
            "`derive/thesis/printed.toml`, against the project's derivation "
            "(`derive.chain`, `derive.equations`). `line` is the line in "
-           "`shared/thesis/thesis.txt`. Engine: `derive/audit.py`.", "",
+           "`shared/thesis/thesis.txt`. Engine: `derive/audit/`.", "",
            "## Counts by verdict", "",
            "| verdict | engine | independent auditor | meaning |", "|---|---:|---:|---|"]
     for v, text in VERDICTS.items():
