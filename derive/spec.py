@@ -8,18 +8,51 @@ reads and validates it into plain frozen dataclasses; nothing here knows sympy.
 Units: lengths in the file are in mm, masses in g, gravity in cm/s^2. The
 dataclasses keep the file's units; :mod:`beetleleg_gen.derive.chain` converts to cgs.
 
+Names
+-----
+Every name in a spec ends up in generated code, as a module or file name, an
+identifier or a key, so each follows a stated pattern (at most
+:data:`MAX_NAME_LENGTH` characters):
+
+* the model name (``[model] name``, and ``variant_of``): lower-case words joined
+  by ``-``, :data:`MODEL_NAME_PATTERN` (``two-link``, ``three-link-printed``).
+  Its module (and file) name replaces ``-`` by ``_`` (``two_link``), which must
+  not be a Python keyword; two specs whose module names are equal are refused
+  by :func:`check_unique_modules`, naming both files.
+* joint, coordinate, link and mass names: Python identifiers,
+  :data:`NAME_PATTERN`, not a keyword, not a dunder (``__x__``), not a name
+  the generated module defines at its top level (:data:`GENERATED_MODULE_NAMES`:
+  ``MODEL``, ``mass_matrix``, ``run_free`` ...), unique within their kind.
+* coordinates also become local variables of the generated kernels, beside
+  their rates ``d<coordinate>``: neither may be a kernel local or argument
+  (:data:`KERNEL_LOCAL_NAMES`: ``q``, ``p``, ``M``, ``l1``, ``m2``, ``x0``,
+  ``s12`` ...), a Python builtin, or another coordinate.
+
+Parameter names (``l1_cm``, ``m2_g``, ``g_cm_s2``) are made by the derivation,
+not read from the spec. Free text (``title``, ``source``, ``variant_note``) may
+be any printable text on one line: no newlines, tabs or other control
+characters. Quotes and backslashes are allowed; it is the code printer's job to
+write them into generated code as literals.
+
 Examples
 --------
 >>> from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 >>> spec = load_spec(MODELS_DIR / "two_link.toml")
 >>> spec.name, [j.mode for j in spec.joints], spec.links[1].length_mm
 ('two-link', ['free', 'driven'], 11.9)
+>>> spec.module_name, spec.driven_joints
+('two_link', (1,))
+>>> identifier_problem("lambda")
+'it is a Python keyword'
 """
 
 from __future__ import annotations
 
+import builtins
 import hashlib
+import keyword
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +60,11 @@ from pathlib import Path
 __all__ = [
     "MODELS_DIR",
     "JOINT_MODES",
+    "MODEL_NAME_PATTERN",
+    "NAME_PATTERN",
+    "MAX_NAME_LENGTH",
+    "GENERATED_MODULE_NAMES",
+    "KERNEL_LOCAL_NAMES",
     "SpecError",
     "Joint",
     "Link",
@@ -35,14 +73,108 @@ __all__ = [
     "load_spec",
     "parse_spec",
     "model_paths",
+    "model_name_problem",
+    "identifier_problem",
+    "check_unique_modules",
 ]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 JOINT_MODES = ("free", "driven", "friction")
 
+#: a model name: lower-case words joined by '-' (its module name replaces '-' by '_')
+MODEL_NAME_PATTERN = r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$"
+#: a joint, coordinate, link or mass name: a Python identifier
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
+#: the longest name allowed (model names become file names)
+MAX_NAME_LENGTH = 64
+
+#: names a generated kernel module defines at its top level (derive/templates/model.py.jinja):
+#: imports, constants, kernels; the per-run-mode kernels match _MODE_KERNEL below
+GENERATED_MODULE_NAMES = frozenset({
+    "math", "np", "njit", "prange",
+    "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
+    "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",
+    "FRICTION_JOINT", "FRICTION_DEFAULT", "PARAM_NAMES", "PARAM_DOCS", "DEFAULT_PARAMS", "STOPS",
+    "EVENT_MODE_INDEX", "EVENT_MODES", "STOP_REASONS", "RUN_MODES", "OUT_FIELDS", "TRAJ_COLUMNS",
+    "N_AUX", "N_CON", "INIT_STATUS", "TUNE_STATUS", "TUNE_FIELDS",
+    "mass_matrix", "velocity_terms", "gravity_terms", "energy", "body_position", "body_velocity",
+    "joint_positions", "initial_angles", "initial_states", "constraints", "_constraints", "_record",
+})
+_MODE_KERNEL = re.compile(r"_?(eval|step|deriv|locate|ytravel|rk4_step|rhs|run|run_batch|tune|tune_one)_[a-z]+(_call)?")
+
+#: arguments and locals of the generated kernels that compute with the coordinates
+#: (derive/codegen.py): a coordinate or its rate ``d<coordinate>`` named so would be
+#: overwritten there; numbered names match _KERNEL_NUMBERED below
+KERNEL_LOCAL_NAMES = frozenset({
+    "q", "qd", "p", "y", "P", "T", "tau", "dy", "aux", "out", "M", "C", "G", "E", "d", "g",
+    "hj", "hold", "bx", "by", "x_b", "y_b", "x_cm", "y_cm",
+})
+#: x0.. / z0.. common subexpressions, s1, c12 .. sines and cosines, u0.. state, a0.., b0..,
+#: M00.., Mj0.. solve temporaries, l1.. lengths, m1.. masses, T1.. torques
+_KERNEL_NUMBERED = re.compile(r"(u|x|z|a|b|l|m|s|c|T|M|Mj)[0-9]+")
+
 
 class SpecError(ValueError):
     """A malformed geometry spec; the message is one line naming file, field and value."""
+
+
+def model_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be a model name, or None when it can (see the module docstring).
+
+    Examples
+    --------
+    >>> model_name_problem("four-link") is None
+    True
+    >>> model_name_problem("two_link")
+    "use lower-case words joined by '-' (^[a-z][a-z0-9]*(-[a-z0-9]+)*$, at most 64 characters), e.g. 'four-link'"
+    """
+    if len(name) > MAX_NAME_LENGTH or not re.fullmatch(MODEL_NAME_PATTERN, name):
+        return (f"use lower-case words joined by '-' ({MODEL_NAME_PATTERN}, at most {MAX_NAME_LENGTH} "
+                f"characters), e.g. 'four-link'")
+    module = name.replace("-", "_")
+    if keyword.iskeyword(module):
+        return f"its module name {module!r} is a Python keyword; choose another name, e.g. 'four-link'"
+    return None
+
+
+def identifier_problem(name: str, *, coordinate: bool = False) -> str | None:
+    """Why ``name`` cannot be a joint, link, mass or (``coordinate=True``) coordinate name, or None.
+
+    Parameters
+    ----------
+    name : str
+    coordinate : bool
+        Also refuse the names a coordinate (or its rate ``d<name>``) cannot take
+        because it becomes a local variable of the generated kernels.
+
+    Examples
+    --------
+    >>> identifier_problem("knee") is None
+    True
+    >>> identifier_problem("the ta")
+    'it is not a Python identifier'
+    >>> identifier_problem("p", coordinate=True)
+    'it is an argument or local variable of the generated kernels'
+    >>> identifier_problem("ir", coordinate=True)
+    "its rate 'dir' is a Python builtin"
+    """
+    if not re.fullmatch(NAME_PATTERN, name):
+        return "it is not a Python identifier"
+    if len(name) > MAX_NAME_LENGTH:
+        return f"it is longer than {MAX_NAME_LENGTH} characters"
+    if keyword.iskeyword(name):
+        return "it is a Python keyword"
+    if name.startswith("__") and name.endswith("__"):
+        return "it is a dunder name (__x__)"
+    if name in GENERATED_MODULE_NAMES or _MODE_KERNEL.fullmatch(name):
+        return "it is a name the generated module defines"
+    if coordinate:
+        for what, local in (("it", name), (f"its rate {'d' + name!r}", "d" + name)):
+            if local in KERNEL_LOCAL_NAMES or _KERNEL_NUMBERED.fullmatch(local):
+                return f"{what} is an argument or local variable of the generated kernels"
+            if local in vars(builtins):
+                return f"{what} is a Python builtin"
+    return None
 
 
 @dataclass(frozen=True)
@@ -145,6 +277,16 @@ class Spec:
         """Python module name of the generated kernels (``two_link``)."""
         return self.name.replace("-", "_")
 
+    @property
+    def driven_joints(self) -> tuple[int, ...]:
+        """Indices (0-based) of the joints with ``mode = "driven"``, in chain order.
+
+        Empty for a passive model (every joint ``free`` or ``friction``, e.g. a
+        pendulum): such a spec is valid, and the generated module says so
+        (``DRIVEN_JOINTS = ()``) so that a run can refuse a non-zero torque.
+        """
+        return tuple(i for i, j in enumerate(self.joints) if j.mode == "driven")
+
 
 _TOP_KEYS = {"model", "joint", "link", "mass", "body", "initial"}
 _MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "variant_note"}
@@ -192,6 +334,48 @@ def _string(where: str, key: str, value: object) -> str:
     return value
 
 
+def _text(where: str, key: str, value: object) -> str:
+    """Free text (title, source, note): printable, one line."""
+    text = _string(where, key, value)
+    bad = next((ch for ch in text if not ch.isprintable()), None)
+    if bad is not None:
+        raise _fail(where, f"{key} = {text!r} is not allowed: it contains {bad!r} (U+{ord(bad):04X}); "
+                           "use printable text on one line (no newlines, tabs or other control characters)")
+    return text
+
+
+def _model_name(where: str, key: str, value: object) -> str:
+    name = _string(where, key, value)
+    problem = model_name_problem(name)
+    if problem:
+        label = "model name" if key == "name" else f"{key} (a model name)"
+        raise _fail(where, f"{label} {name!r} is not allowed: {problem}")
+    return name
+
+
+_NAME_EXAMPLES = {"joint": "knee", "coordinate": "theta2", "link": "femur", "mass": "body"}
+
+
+def _name(where: str, kind: str, value: object) -> str:
+    """A joint, coordinate, link or mass name (see the module docstring)."""
+    name = _string(where, "coordinate" if kind == "coordinate" else "name", value)
+    problem = identifier_problem(name, coordinate=kind == "coordinate")
+    if problem:
+        label = "coordinate" if kind == "coordinate" else f"{kind} name"
+        raise _fail(where, f"{label} {name!r} is not allowed: {problem}; use a Python identifier "
+                           f"({NAME_PATTERN}, at most {MAX_NAME_LENGTH} characters) that is not a keyword, "
+                           f"dunder or generated-code name, e.g. {_NAME_EXAMPLES[kind]!r}")
+    return name
+
+
+def _unique(path: str, label: str, names) -> None:
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise _fail(path, f"{label} {name!r} is used twice: {label}s must be unique")
+        seen.add(name)
+
+
 def parse_spec(text: str, path: str = "<string>") -> Spec:
     """Parse and validate a spec from TOML text.
 
@@ -233,18 +417,17 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
             raise _fail(path, f"needs at least one [[{key}]] entry")
 
     model = _check_keys(f"{path}: [model]", doc["model"], _MODEL_KEYS, _MODEL_REQUIRED)
-    name = _string(f"{path}: [model]", "name", model["name"])
     where = f"{path}: [model]"
+    name = _model_name(where, "name", model["name"])
     gravity = _number(where, "gravity_cm_s2", model["gravity_cm_s2"], positive=True)
 
     links = []
     for i, raw in enumerate(doc["link"]):
         w = f"{path}: link {i + 1}"
         t = _check_keys(w, raw, _LINK_KEYS, _LINK_KEYS)
-        links.append(Link(_string(w, "name", t["name"]), _number(w, "length_mm", t["length_mm"], positive=True)))
+        links.append(Link(_name(w, "link", t["name"]), _number(w, "length_mm", t["length_mm"], positive=True)))
+    _unique(path, "link name", [lk.name for lk in links])
     link_index = {lk.name: i for i, lk in enumerate(links)}
-    if len(link_index) != len(links):
-        raise _fail(path, "link names must be unique")
 
     joints = []
     for i, raw in enumerate(doc["joint"]):
@@ -270,15 +453,24 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
             friction = _number(w, "friction_default", t["friction_default"], lo=0.0)
         elif "friction_default" in t:
             raise _fail(w, "friction_default is only allowed on a joint with mode = 'friction'")
-        joints.append(Joint(_string(w, "name", t["name"]), _string(w, "coordinate", t["coordinate"]),
+        joints.append(Joint(_name(w, "joint", t["name"]), _name(w, "coordinate", t["coordinate"]),
                             _number(w, "offset_deg", t["offset_deg"], lo=-360, hi=360),
                             mode, limits, friction))
     if len(joints) != len(links):
         raise _fail(path, f"{len(joints)} joints but {len(links)} links: a serial chain has one joint per link")
+    if len(links) < 2:
+        raise _fail(path, f"{len(links)} link: a leg needs at least 2 (the initial pose solves the triangle "
+                          "foot, knee, hip of the first two)")
     if sum(j.mode == "friction" for j in joints) > 1:
         raise _fail(path, "at most one joint may have mode = 'friction'")
-    if len({j.coordinate for j in joints}) != len(joints):
-        raise _fail(path, "joint coordinates must be unique")
+    _unique(path, "joint name", [j.name for j in joints])
+    _unique(path, "coordinate", [j.coordinate for j in joints])
+    coordinates = {j.coordinate for j in joints}
+    for i, j in enumerate(joints):
+        if "d" + j.coordinate in coordinates:
+            raise _fail(f"{path}: joint {i + 1}",
+                        f"coordinate {j.coordinate!r} is not allowed: its rate {'d' + j.coordinate!r} "
+                        "is another joint's coordinate; rename one of them")
 
     masses = []
     for i, raw in enumerate(doc["mass"]):
@@ -291,11 +483,10 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
             raise _fail(w, "needs 'at' (or both 'at_kinetic' and 'at_potential')")
         ak = _number(w, "at_kinetic", t.get("at_kinetic", at), lo=0.0, hi=1.0)
         ap = _number(w, "at_potential", t.get("at_potential", at), lo=0.0, hi=1.0)
-        masses.append(PointMass(_string(w, "name", t["name"]), link_index[t["link"]],
+        masses.append(PointMass(_name(w, "mass", t["name"]), link_index[t["link"]],
                                 _number(w, "mass_g", t["mass_g"], positive=True), ak, ap))
+    _unique(path, "mass name", [m.name for m in masses])
     mass_index = {m.name: i for i, m in enumerate(masses)}
-    if len(mass_index) != len(masses):
-        raise _fail(path, "mass names must be unique")
 
     body = _check_keys(f"{path}: [body]", doc["body"], _BODY_KEYS, _BODY_KEYS)
     if body["point"] not in mass_index:
@@ -322,8 +513,8 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
 
     return Spec(
         name=name,
-        title=_string(where, "title", model["title"]),
-        source=_string(where, "source", model["source"]),
+        title=_text(where, "title", model["title"]),
+        source=_text(where, "source", model["source"]),
         path=path,
         text_sha256=hashlib.sha256(text.encode()).hexdigest(),
         gravity_cm_s2=gravity,
@@ -334,23 +525,58 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         min_height_mm=_number(f"{path}: [body]", "min_height_mm", body["min_height_mm"]),
         knee=init["knee"],
         aligned_links=aligned_idx,
-        variant_of=_string(where, "variant_of", model["variant_of"]) if "variant_of" in model else None,
-        variant_note=_string(where, "variant_note", model["variant_note"]) if "variant_note" in model else "",
+        variant_of=_model_name(where, "variant_of", model["variant_of"]) if "variant_of" in model else None,
+        variant_note=_text(where, "variant_note", model["variant_note"]) if "variant_note" in model else "",
     )
 
 
 def load_spec(path: str | Path) -> Spec:
-    """Read and validate the spec at ``path`` (see :func:`parse_spec`)."""
+    """Read and validate the spec at ``path`` (see :func:`parse_spec`).
+
+    Raises
+    ------
+    SpecError
+        When the file is missing, a folder, unreadable or not UTF-8 text (the
+        message names the file), or its content is malformed.
+    """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SpecError(f"{p}: cannot read spec ({exc.strerror})") from None
     try:
         shown = str(p.resolve().relative_to(MODELS_DIR.parent.parent))
     except ValueError:
         shown = str(p)
+    if p.is_dir():
+        raise SpecError(f"{shown}: cannot read spec: it is a folder; give a spec file (*.toml)")
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise SpecError(f"{shown}: cannot read spec ({exc.strerror})") from None
+    try:
+        text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")  # as text mode reads it
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"{shown}: cannot read spec: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                        f"{exc.start}); save it as UTF-8") from None
     return parse_spec(text, shown)
+
+
+def check_unique_modules(specs) -> None:
+    """Refuse specs whose generated modules would share a name.
+
+    Parameters
+    ----------
+    specs : iterable of Spec
+
+    Raises
+    ------
+    SpecError
+        Naming both files and the module name they collide on.
+    """
+    seen: dict[str, Spec] = {}
+    for spec in specs:
+        other = seen.setdefault(spec.module_name, spec)
+        if other is not spec:
+            raise SpecError(f"{other.path} and {spec.path}: model names {other.name!r} and {spec.name!r} "
+                            f"both generate module {spec.module_name!r}: model names must differ after "
+                            "'-' -> '_'")
 
 
 def model_paths() -> list[Path]:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 d6e05c483e9a1286412b903c979d5bef52e4cba07a10efcc9a2e421279b8f337 (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 6f611915b8f667e829e6d8144b5be411461673e3119c61d55cd229ad9527b4dd (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'd6e05c483e9a1286412b903c979d5bef52e4cba07a10efcc9a2e421279b8f337'
+INPUTS_SHA256 = '6f611915b8f667e829e6d8144b5be411461673e3119c61d55cd229ad9527b4dd'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 c778d3a977abf41bedf932300195956a533016a1c27c70b58197fcd35dbcd2ec (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 e2bd893a300f07f718cf78c761ca6443263d61beba06d8c13c82010b039ddc78 (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'c778d3a977abf41bedf932300195956a533016a1c27c70b58197fcd35dbcd2ec'
+INPUTS_SHA256 = 'e2bd893a300f07f718cf78c761ca6443263d61beba06d8c13c82010b039ddc78'
 
 N_JOINTS = 3
 N_STATE = 6

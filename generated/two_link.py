@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Template:  derive/templates/model.py.jinja (+ util.jinja)
-Inputs:    sha256 1ad0735e849b9ae4808a3e7277bef09b0ae259ab903443d4c9c1a0f93388848b (spec, templates, derive generator modules, sympy 1.14.0)
+Inputs:    sha256 42b674af072f7f0f3980aa0d4961a89a40b61557258978bdd8bc8208f444bb8d (spec, templates, derive generator modules, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -26,7 +26,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '1ad0735e849b9ae4808a3e7277bef09b0ae259ab903443d4c9c1a0f93388848b'
+INPUTS_SHA256 = '42b674af072f7f0f3980aa0d4961a89a40b61557258978bdd8bc8208f444bb8d'
 
 N_JOINTS = 2
 N_STATE = 4
