@@ -1,6 +1,10 @@
 """``python -m beetleleg_gen.derive``: regenerate generated/ from derive/models/*.toml.
 
-Exit status 0 on success; a malformed spec prints one line and exits 2.
+Exit status 0 on success (``--check``: 1 when generated/ is stale). A spec that
+cannot be read, is malformed (see :mod:`beetleleg_gen.derive.spec` for the
+names allowed), collides with another spec's module name, or describes a leg
+whose mass matrix is singular (:mod:`beetleleg_gen.derive.checks`) prints one
+line naming the file and the value and exits 2; nothing is written then.
 """
 
 from __future__ import annotations
@@ -9,8 +13,15 @@ import argparse
 import sys
 import time
 
+from beetleleg_gen.derive.checks import check_mass_matrix
 from beetleleg_gen.derive.codegen import GENERATED_DIR, render_all, write_generated
-from beetleleg_gen.derive.spec import SpecError, load_spec, model_paths
+from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.spec import SpecError, check_unique_modules, load_spec, model_paths
+
+
+def _fail(msg: str) -> int:
+    print(f"derive: error: {msg}", file=sys.stderr)
+    return 2
 
 
 def main(argv=None) -> int:
@@ -22,10 +33,18 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     try:
         specs = [load_spec(p) for p in (args.specs or model_paths())]
+        check_unique_modules(specs)
+    except SpecError as exc:
+        return _fail(str(exc))
+    if args.specs and not args.check:
+        return _fail("give no spec files when writing generated/ (it holds every model); "
+                     "use --check to test spec files")
+    try:
+        for spec in specs:
+            check_mass_matrix(spec, EquationsOfMotion.from_spec(spec))
         files = render_all(specs)
     except (SpecError, ValueError) as exc:
-        print(f"derive: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(str(exc))
     if args.check:
         stale = [n for n, t in files.items()
                  if not (GENERATED_DIR / n).exists() or (GENERATED_DIR / n).read_text(encoding="utf-8") != t]
@@ -35,9 +54,6 @@ def main(argv=None) -> int:
             return 1
         print(f"derive: generated/ is up to date ({len(files)} files)")
         return 0
-    if args.specs:
-        print("derive: error: give no spec files when writing generated/ (it holds every model)", file=sys.stderr)
-        return 2
     changed = write_generated(GENERATED_DIR, files)
     dt = time.perf_counter() - t0
     print(f"derive: {len(files)} files in generated/, {len(changed)} changed ({dt:.1f} s)"
