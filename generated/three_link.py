@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 86f8a414b0b7b9d8636bbfccd214b7b3ce6fda3620e2523e27aa3c11b38d913f (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 fc1997bca41b943ef3a40272e8528e3565fbfecae924fab61c765fae1c883b7b (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '86f8a414b0b7b9d8636bbfccd214b7b3ce6fda3620e2523e27aa3c11b38d913f'
+INPUTS_SHA256 = 'fc1997bca41b943ef3a40272e8528e3565fbfecae924fab61c765fae1c883b7b'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 1b7f4c24143fee5861a918358b0056fe1c4235d59c87d31059bdb88fac632a8a (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 9afcc4ad0767fb2888c357e44feab8e19d4838b832d58d9d460008732717a3d8 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '1b7f4c24143fee5861a918358b0056fe1c4235d59c87d31059bdb88fac632a8a'
+INPUTS_SHA256 = '9afcc4ad0767fb2888c357e44feab8e19d4838b832d58d9d460008732717a3d8'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 214b9c20edadda21c04434aeeb627dbe0e8578f1b9df2609c5c63ebada80de32 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 6f80d46f379678e7f1576a2cf909be50f523a40ffe26a07b0b39147a45374074 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '214b9c20edadda21c04434aeeb627dbe0e8578f1b9df2609c5c63ebada80de32'
+INPUTS_SHA256 = '6f80d46f379678e7f1576a2cf909be50f523a40ffe26a07b0b39147a45374074'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 

@@ -113,6 +113,13 @@ class Model:
     def torques(self, torque) -> np.ndarray:
         """Joint torque vector: ``torque`` (dyne*cm) on each driven joint, 0 elsewhere."""
         tau = np.zeros(self.n)
+        if not self.driven:
+            given = [check_finite("torque", v) for v in np.atleast_1d(np.asarray(torque, dtype=object))]
+            if any(v != 0.0 for v in given):
+                shown = ", ".join(f"{v:g}" for v in given)
+                raise InputError(f"model {self.name} has no driven joint: torque {shown} cannot be applied; "
+                                 "give torque=0")
+            return tau
         values = np.atleast_1d(np.asarray(torque, dtype=float)) if not np.isscalar(torque) else [torque]
         if len(values) == 1:
             values = list(values) * len(self.driven)
