@@ -18,7 +18,10 @@ import pytest
 pytest.importorskip("scipy")
 pytest.importorskip("sympy")
 
-from beetleleg_gen import bench  # noqa: E402
+from beetleleg_gen.bench.cli import main  # noqa: E402
+from beetleleg_gen.bench.config import ACCURACY_MM, BENCH_MODELS  # noqa: E402
+from beetleleg_gen.bench.contenders.c_harness import build_c  # noqa: E402
+from beetleleg_gen.bench.gate import accuracy_gate  # noqa: E402
 
 PER_MODEL_KEYS = ("c_steps_per_s", "numba_steps_per_s", "ratio_to_c", "numba_runs_per_s", "solve_ivp_runs_per_s",
                   "parallel_speedup")
@@ -29,7 +32,7 @@ HAVE_GCC = shutil.which("gcc") is not None
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    status = bench.main(["--out", str(out), "--quick", "--repeats", "1", "--min-time", "0"])
+    status = main(["--out", str(out), "--quick", "--repeats", "1", "--min-time", "0"])
     data = json.loads((out / "bench.json").read_text(encoding="utf-8"))
     data["_status"] = status
     data["_text"] = (out / "bench.txt").read_text(encoding="utf-8")
@@ -37,7 +40,7 @@ def report(tmp_path_factory):
 
 
 def test_bench_json_has_the_keys_per_model(report):
-    assert set(report["models"]) == {bm.name for bm in bench.BENCH_MODELS}
+    assert set(report["models"]) == {bm.name for bm in BENCH_MODELS}
     for name, r in report["models"].items():
         for key in PER_MODEL_KEYS:
             assert key in r, (name, key)
@@ -59,7 +62,7 @@ def test_every_contender_agrees_with_the_reference(report):
         for key, e in r["contenders"].items():
             assert e["accurate"], (name, key)
             for set_name, gate in e["gate"].items():
-                assert gate["max_xtravel_error_mm"] <= bench.ACCURACY_MM, (name, key, set_name)
+                assert gate["max_xtravel_error_mm"] <= ACCURACY_MM, (name, key, set_name)
                 assert gate["reason_mismatches"] == 0, (name, key, set_name)
 
 
@@ -83,7 +86,7 @@ def test_c_part_present_or_skipped_cleanly(report):
 
 
 def test_no_compiler_gives_a_reason_not_an_error(tmp_path):
-    b = bench.build_c(tmp_path, cc="no-such-compiler-xyz")
+    b = build_c(tmp_path, cc="no-such-compiler-xyz")
     assert b.lib is None and "no-such-compiler-xyz" in b.reason
 
 
@@ -94,5 +97,5 @@ def test_no_compiler_gives_a_reason_not_an_error(tmp_path):
     ([1.0, math.nan], [3, 4], False),          # a run that failed
 ])
 def test_the_gate_rejects_a_wrong_answer(xtravel, reasons, ok):
-    g = bench.accuracy_gate(np.array([1.0, 2.0]), np.array(xtravel), [3, 4], reasons)
+    g = accuracy_gate(np.array([1.0, 2.0]), np.array(xtravel), [3, 4], reasons)
     assert g["accurate"] is ok

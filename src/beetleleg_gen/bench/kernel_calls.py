@@ -1,0 +1,289 @@
+"""Every place the bench touches the generated kernels' interface, gathered in one module.
+
+The bench calls the numba kernels of ``generated/`` by name and hands them arrays in the layouts they
+expect. Nothing else in :mod:`beetleleg_gen.bench` reads a generated module, so a change of the kernel
+interface is made here (the hand-written C in ``bench/`` keeps its own frozen copy of these layouts, see
+:mod:`beetleleg_gen.bench.contenders.c_harness`). What is assumed, each function saying it again:
+
+names
+    ``run_<mode>`` (one run), ``run_batch_<mode>`` (many runs; may be missing), ``eval_<mode>`` (one
+    right-hand side into arrays), ``_deriv_<mode>`` (the scalar right-hand side the run loop inlines; may be
+    missing); module constants ``STOPS``, ``EVENT_MODE_INDEX``, ``OUT_FIELDS``, ``TRAJ_COLUMNS``,
+    ``STOP_REASONS``, ``SPEC_SHA256``, ``SPEC_PATH``.
+argument order
+    ``run_<mode>(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)``,
+    ``run_batch_<mode>(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs)``,
+    ``eval_<mode>(y, p, tau, dy, aux)``, ``_deriv_<mode>(u0, ..., u<2n-1>, P, T) -> (dy, aux)`` (``P``, ``T``
+    tuples of the parameters and torques).
+layouts
+    ``STOPS``: ``[low, high]`` of each joint angle (rad), the ground height (cm), ..., the event mode at
+    ``EVENT_MODE_INDEX`` (0: the stop located inside the step); an ``out`` row: :data:`OUT_LAYOUT`;
+    ``aux``: :data:`AUX_FIELDS`; ``traj``: one column per ``TRAJ_COLUMNS`` (the bench asks for no rows).
+stop reasons
+    0 none, then one per stop constraint in :func:`stop_constraints` order, then max_time
+    (:func:`max_time_reason`); their names are ``STOP_REASONS``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from types import SimpleNamespace
+>>> from beetleleg_gen.kernels import get_model
+>>> m = get_model("two-link")
+>>> run_name("free"), batch_name("free"), batch_kernel(m, "free") is not None
+('run_free', 'run_batch_free', True)
+>>> cons = stop_constraints(stop_limits(located_stops(m), m.n), held=False)
+>>> [reason_names(m)[c.reason] for c in cons], reason_names(m)[max_time_reason(cons)]
+(['theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'body_height'], 'max_time')
+>>> p = m.params()
+>>> one = SimpleNamespace(y0s=m.initial_state(6.0, 8.0, p)[None], ps=p[None], taus=m.torques(1450.0)[None],
+...                       t_fs=np.array([np.inf]))
+>>> go, y_ends, outs = single_calls(run_kernel(m, "free"), located_stops(m), empty_traj(m), n_out(m), one,
+...                                 1e-4, 2.0)
+>>> go()
+>>> xtravel_mm, reasons, steps = decode_outs(outs)
+>>> reason_names(m)[reasons[0]], bool(steps[0] > 0)
+('theta2_max', True)
+"""
+
+from __future__ import annotations
+
+from pathlib import PurePosixPath
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["OUT_LAYOUT", "AUX_FIELDS", "StopLimits", "StopConstraint", "run_name", "batch_name", "run_kernel",
+           "batch_kernel", "module_file", "spec_sha256", "spec_file", "reason_names", "default_stops",
+           "located_stops", "stop_limits", "stop_constraints", "max_time_reason", "n_out", "empty_traj",
+           "single_calls", "batch_call", "decode_outs", "rhs_function", "rhs_loop"]
+
+#: columns of an ``out`` row the bench reads (the kernels' OUT_FIELDS: reason, t_end_s, x_start_cm,
+#: y_start_cm, x_end_cm, y_end_cm, steps, rows, hold_torque_end)
+OUT_LAYOUT = {"reason": 0, "x_start_cm": 2, "x_end_cm": 4, "steps": 6}
+#: what ``eval_<mode>`` writes to ``aux`` and ``_deriv_<mode>`` returns second, in this order
+AUX_FIELDS = ("hold_torque", "body_x_cm", "body_y_cm")
+_AUX_BODY_Y = AUX_FIELDS.index("body_y_cm")
+
+
+class StopLimits(NamedTuple):
+    """The stop settings decoded from a ``STOPS`` array: joint angle limits (rad) and the ground (cm)."""
+
+    lows: tuple[float, ...]
+    highs: tuple[float, ...]
+    ground_cm: float
+
+
+class StopConstraint(NamedTuple):
+    """One stop constraint: the run stops when its value falls to <= 0 and reports ``reason``.
+
+    ``kind`` is ``min`` (``q[joint] - bound``), ``max`` (``bound - q[joint]``), ``ground`` (body height -
+    bound), ``slip_pos`` (``t_f - hold torque``) or ``slip_neg`` (``t_f + hold torque``).
+    """
+
+    reason: int
+    kind: str
+    joint: int
+    bound: float
+
+    def value(self, q, body_y_cm: float, hold: float, t_f: float) -> float:
+        """The constraint's value at joint angles ``q``, body height, hold torque and friction ``t_f``."""
+        if self.kind == "min":
+            return q[self.joint] - self.bound
+        if self.kind == "max":
+            return self.bound - q[self.joint]
+        if self.kind == "ground":
+            return body_y_cm - self.bound
+        return t_f - hold if self.kind == "slip_pos" else t_f + hold
+
+
+# -- names and metadata ---------------------------------------------------------------------------------
+
+def run_name(mode: str) -> str:
+    """Name of the one-run kernel of a run mode."""
+    return f"run_{mode}"
+
+
+def batch_name(mode: str) -> str:
+    """Name of the batch kernel of a run mode."""
+    return f"run_batch_{mode}"
+
+
+def run_kernel(model, mode: str):
+    """``run_<mode>(y0, p, tau, t_f, stops, h, t_max, traj, y_end, out)`` of a model."""
+    return model.kernel(run_name(mode))
+
+
+def batch_kernel(model, mode: str):
+    """``run_batch_<mode>(y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs)``, or None when not generated."""
+    return getattr(model.module, batch_name(mode), None)
+
+
+def module_file(model) -> str:
+    """File name of the generated module (``two_link.py``)."""
+    return model.module.__name__.rsplit(".", 1)[-1] + ".py"
+
+
+def spec_sha256(model) -> str:
+    """SHA-256 of the spec the module was generated from."""
+    return model.module.SPEC_SHA256
+
+
+def spec_file(model):
+    """The spec file the module was generated from (``SPEC_PATH`` names a file of ``derive/models/``)."""
+    from beetleleg_gen.derive.spec import MODELS_DIR
+
+    return MODELS_DIR / PurePosixPath(model.module.SPEC_PATH).name
+
+
+def reason_names(model) -> tuple[str, ...]:
+    """Stop reason names by the index a run reports (``STOP_REASONS``)."""
+    return model.stop_reasons
+
+
+# -- stops ----------------------------------------------------------------------------------------------
+
+def default_stops(model) -> np.ndarray:
+    """The module's ``STOPS`` array itself (its default event mode)."""
+    return model.module.STOPS
+
+
+def located_stops(model) -> np.ndarray:
+    """A copy of ``STOPS`` with the event mode 0: the stop located inside the step (what the C and the
+    Python contenders do)."""
+    stops = np.array(model.module.STOPS, dtype=float)
+    stops[model.module.EVENT_MODE_INDEX] = 0.0
+    return stops
+
+
+def stop_limits(stops: np.ndarray, n: int) -> StopLimits:
+    """Decode a ``STOPS`` array of an n-joint model: ``[low, high]`` per joint, then the ground height."""
+    return StopLimits(tuple(float(stops[2 * j]) for j in range(n)),
+                      tuple(float(stops[2 * j + 1]) for j in range(n)), float(stops[2 * n]))
+
+
+def stop_constraints(limits: StopLimits, held: bool) -> tuple[StopConstraint, ...]:
+    """The stop constraints in the order of the reasons a run reports (``STOP_REASONS[1:]``): each joint's
+    low and high limit, the ground, and with a joint ``held`` by friction its slip one way and the other."""
+    n = len(limits.lows)
+    cons = []
+    for j in range(n):
+        cons += [StopConstraint(2 * j + 1, "min", j, limits.lows[j]),
+                 StopConstraint(2 * j + 2, "max", j, limits.highs[j])]
+    cons.append(StopConstraint(2 * n + 1, "ground", -1, limits.ground_cm))
+    if held:
+        cons += [StopConstraint(2 * n + 2, "slip_pos", -1, 0.0), StopConstraint(2 * n + 3, "slip_neg", -1, 0.0)]
+    return tuple(cons)
+
+
+def max_time_reason(constraints) -> int:
+    """The reason a run reports when no stop fired before t_max."""
+    return len(constraints) + 1
+
+
+# -- runs -----------------------------------------------------------------------------------------------
+
+def n_out(model) -> int:
+    """Length of an ``out`` row (``OUT_FIELDS``)."""
+    return len(model.module.OUT_FIELDS)
+
+
+def empty_traj(model) -> np.ndarray:
+    """A trajectory array with no rows: the runs record none."""
+    return np.empty((0, len(model.module.TRAJ_COLUMNS)))
+
+
+def single_calls(run, stops, traj, n_out_: int, cases, h_s: float, t_max: float):
+    """A function calling ``run`` once per case (arguments prepared beforehand), and its output arrays.
+
+    ``cases`` has rows ``y0s``, ``ps``, ``taus`` and ``t_fs`` (a :class:`~beetleleg_gen.bench.cases.Cases`).
+    Returns ``(go, y_ends, outs)``; ``go()`` fills ``y_ends`` (one state per case) and ``outs`` (one out row
+    per case).
+    """
+    n = len(cases.t_fs)
+    y_ends = np.empty_like(cases.y0s)
+    outs = np.empty((n, n_out_))
+    args = [(cases.y0s[i], cases.ps[i], cases.taus[i], float(cases.t_fs[i]), y_ends[i], outs[i])
+            for i in range(n)]
+
+    def go():
+        for y0, p, tau, t_f, y_end, out in args:
+            run(y0, p, tau, t_f, stops, h_s, t_max, traj, y_end, out)
+    return go, y_ends, outs
+
+
+def batch_call(batch, stops, n_out_: int, cases, h_s: float, t_max: float):
+    """A function doing every case in one ``run_batch_<mode>`` call, and its output arrays (as
+    :func:`single_calls`)."""
+    y_ends = np.empty_like(cases.y0s)
+    outs = np.empty((len(cases.t_fs), n_out_))
+
+    def go():
+        batch(cases.y0s, cases.ps, cases.taus, cases.t_fs, stops, h_s, t_max, y_ends, outs)
+    return go, y_ends, outs
+
+
+def decode_outs(outs: np.ndarray, layout: dict = OUT_LAYOUT):
+    """``(xtravel_mm, reasons, steps)`` of out rows: x_end - x_start in mm, the stop reason index, RK4 steps.
+
+    ``layout`` names the columns (default the kernels' :data:`OUT_LAYOUT`; the C passes its own).
+    """
+    xtravel = (outs[:, layout["x_end_cm"]] - outs[:, layout["x_start_cm"]]) * 10.0
+    return xtravel, outs[:, layout["reason"]].astype(int), outs[:, layout["steps"]].astype(np.int64)
+
+
+# -- one right-hand side ----------------------------------------------------------------------------------
+
+def rhs_function(model, mode: str):
+    """``f(y, p, tau) -> (dy, aux)`` through ``eval_<mode>(y, p, tau, dy, aux)``; aux as :data:`AUX_FIELDS`."""
+    ev = model.kernel(f"eval_{mode}")
+    ns = 2 * model.n
+
+    def f(y, p, tau):
+        dy, aux = np.empty(ns), np.empty(len(AUX_FIELDS))
+        ev(y, p, tau, dy, aux)
+        return dy, aux
+    return f
+
+
+def rhs_loop(model, mode: str):
+    """An njit loop of n right-hand sides (per-evaluation cost), each result feeding the next state.
+
+    Uses the generated scalar core ``_deriv_<mode>`` (what the run loop inlines) when there is one, else the
+    array form ``eval_<mode>``. Returns ``(loop, name)``; ``loop(n, y0, p, tau)`` returns the sum of the body
+    heights (so that nothing is optimised away).
+    """
+    import numba
+
+    deriv = getattr(model.module, f"_deriv_{mode}", None)
+    if deriv is None:
+        ev = model.kernel(f"eval_{mode}")
+        n_aux, by = len(AUX_FIELDS), _AUX_BODY_Y
+
+        @numba.njit
+        def loop(n, y0, p, tau):
+            y = y0.copy()
+            dy = np.empty_like(y)
+            aux = np.empty(n_aux)
+            acc = 0.0
+            for _ in range(n):
+                ev(y, p, tau, dy, aux)
+                for i in range(y.shape[0]):
+                    y[i] += 1e-9 * dy[i]
+                acc += aux[by]
+            return acc
+        return loop, f"eval_{mode}"
+    ns, npar, nt = 2 * model.n, len(model.param_names), model.n
+    u = ", ".join(f"u{i}" for i in range(ns))
+    src = (f"def loop(n, y0, p, tau):\n"
+           f"    P = ({''.join(f'p[{i}], ' for i in range(npar))})\n"
+           f"    T = ({''.join(f'tau[{i}], ' for i in range(nt))})\n"
+           f"    {u} = {', '.join(f'y0[{i}]' for i in range(ns))}\n"
+           f"    acc = 0.0\n"
+           f"    for _ in range(n):\n"
+           f"        d, x = deriv({u}, P, T)\n"
+           f"        {u} = {', '.join(f'u{i} + 1e-9 * d[{i}]' for i in range(ns))}\n"
+           f"        acc += x[{_AUX_BODY_Y}]\n"
+           f"    return acc\n")
+    scope = {"deriv": deriv}
+    exec(compile(src, f"<bench rhs loop {model.name}>", "exec"), scope)
+    return numba.njit(scope["loop"]), f"_deriv_{mode}"
