@@ -61,6 +61,10 @@ class CodegenConfig:
         process does not compile again.
     fastmath : bool
         ``fastmath`` for the kernels. Off: results stay bit-reproducible.
+    error_model : str
+        numba's ``error_model``: ``numpy`` -- a division by zero (a singular mass matrix, say)
+        gives inf or NaN, which ends the run as ``non_finite``, never an exception; the same
+        IEEE arithmetic as ``python`` otherwise.
     event_xtol_s : float
         Absolute tolerance (s) of the stop-time root finder inside the last step.
     event_maxiter : int
@@ -76,6 +80,7 @@ class CodegenConfig:
 
     cache: bool = True
     fastmath: bool = False
+    error_model: str = "numpy"
     event_xtol_s: float = 1e-14
     event_maxiter: int = 200
     inline_cores: bool = True

@@ -92,8 +92,8 @@ class ModelInterface:
 
     @property
     def stop_reasons(self) -> tuple[str, ...]:
-        """``none``, each constraint's name in table order, then ``max_time``."""
-        return ("none",) + tuple(s.name for s in self.stops) + ("max_time",)
+        """``none``, each constraint's name in table order, then ``max_time`` and ``non_finite``."""
+        return ("none",) + tuple(s.name for s in self.stops) + ("max_time", "non_finite")
 
 
 def _const(prefix: str, name: str) -> str:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 6f80d46f379678e7f1576a2cf909be50f523a40ffe26a07b0b39147a45374074 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 d0853e0599a3786bce3418e0dce91e52fd37ec50b2bdaa8172df3f4b1d811167 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '6f80d46f379678e7f1576a2cf909be50f523a40ffe26a07b0b39147a45374074'
+INPUTS_SHA256 = 'd0853e0599a3786bce3418e0dce91e52fd37ec50b2bdaa8172df3f4b1d811167'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 
@@ -87,9 +87,11 @@ STOP_TABLE = (
 )
 N_CON = 5
 #: OUT_REASON codes: none (not stopped), STOP_TABLE[c] as code REASON_FIRST_STOP + c, max_time
-STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'body_height', 'max_time')
+#: (t_max reached), non_finite (the state stopped being a number: diverged)
+STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'body_height', 'max_time', 'non_finite')
 REASON_FIRST_STOP = 1
 REASON_MAX_TIME = 6
+REASON_NON_FINITE = 7
 
 #: the columns run() records per step in `traj` (s, rad, rad/s, cm, dyne*cm)
 TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'dtheta1', 'dtheta2', 'body_x_cm', 'body_y_cm', 'hold_torque')
@@ -121,7 +123,7 @@ BATCH_LANES = 64
 # ==== Model algebra: the symbolic derivation, printed ========================================
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def mass_matrix(q, p):
     """Mass matrix M(q), g*cm^2."""
     # ops: 2 add, 8 mul, 2 pow, 2 sub
@@ -142,7 +144,7 @@ def mass_matrix(q, p):
     return M
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def velocity_terms(q, qd, p):
     """Velocity-product (Coriolis/centrifugal) terms C(q, qdot), dyne*cm."""
     # ops: 1 add, 8 mul, 1 neg, 2 pow
@@ -159,7 +161,7 @@ def velocity_terms(q, qd, p):
     return C
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def gravity_terms(q, p):
     """Gravity terms G(q) = dP/dq, dyne*cm."""
     # ops: 2 add, 7 mul, 1 neg
@@ -181,7 +183,7 @@ def gravity_terms(q, p):
     return G
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def energy(y, p):
     """Total energy K + P of state y, erg (g*cm^2/s^2)."""
     # ops: 6 add, 2 div, 18 mul, 4 pow, 3 sub
@@ -207,7 +209,7 @@ def energy(y, p):
     return E
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def body_position(q, p):
     """Body centre of mass (x, y) relative to the foot, cm."""
     # ops: 4 mul, 2 sub
@@ -225,7 +227,7 @@ def body_position(q, p):
     return out
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def body_velocity(y, p):
     """Body centre-of-mass velocity (vx, vy) of state y, cm/s (thesis A.5)."""
     # ops: 1 add, 9 mul, 3 sub
@@ -246,7 +248,7 @@ def body_velocity(y, p):
     return out
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def joint_positions(q, p):
     """Foot, then the end of each link: array (n+1, 2), cm."""
     # ops: 4 mul, 2 sub
@@ -268,7 +270,7 @@ def joint_positions(q, p):
     return out
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def initial_angles(x_cm, y_cm, p):
     """Joint angles (rad, wrapped to (-pi, pi]) with the body at (x_cm, y_cm) from the foot
     (thesis A.1/A.2); all NaN when the pose does not exist (foot-hip distance d
@@ -296,7 +298,7 @@ def initial_angles(x_cm, y_cm, p):
     return q
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _deriv_free(u0, u1, u2, u3, P, T):
     """All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)
     and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples."""
@@ -339,20 +341,20 @@ def _deriv_free(u0, u1, u2, u3, P, T):
     return (u2, u3, a0, a1), (0.0, bx, by)
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _deriv(mode, u0, u1, u2, u3, P, T):
     """The right-hand side of run mode `mode`: (dy/dt, aux) as _deriv_<mode>."""
     return _deriv_free(u0, u1, u2, u3, P, T)
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _deriv_call(mode, u0, u1, u2, u3, P, T):
     """_deriv out of line: for the paths a run takes once (start, located stop), so that only
     the step loop carries inlined copies of the right-hand side (compile time)."""
     return _deriv(mode, u0, u1, u2, u3, P, T)
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _constraints(s, x, L, t_f):
     """Stop-constraint values (STOP_TABLE order) for state tuple s, aux tuple x, limit settings L and
     friction torque t_f (dyne*cm): a run stops when one is <= 0."""
@@ -365,7 +367,7 @@ def _constraints(s, x, L, t_f):
     )
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def constraints(y, aux, settings, t_f, out):
     """Array form of _constraints: out[c] for each row c of STOP_TABLE."""
     g = _constraints((y[0], y[1], y[2], y[3],), (aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM]),
@@ -377,7 +379,7 @@ def constraints(y, aux, settings, t_f, out):
 # ==== Solver kernels, instantiated for this model ============================================
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _rk4(mode, s, k1, h, P, T):
     """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given."""
     hh = 0.5 * h
@@ -388,7 +390,7 @@ def _rk4(mode, s, k1, h, P, T):
     return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), )
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _rk4_call(mode, s, k1, h, P, T):
     """_rk4 out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
     hh = 0.5 * h
@@ -399,7 +401,7 @@ def _rk4_call(mode, s, k1, h, P, T):
     return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), )
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def eval_rhs(mode, y, p, tau, dy, aux):
     """Array form of _deriv: dy = f(y) for parameters p and torques tau; aux as AUX_FIELDS."""
     d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], (p[0], p[1], p[2], p[3], p[4],), (tau[0], tau[1],))
@@ -409,7 +411,7 @@ def eval_rhs(mode, y, p, tau, dy, aux):
         aux[i] = x[i]
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def rk4_step(mode, y, h, p, tau):
     """One RK4 step of size h (s) from state y in run mode `mode` (returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4],)
@@ -423,7 +425,7 @@ def rk4_step(mode, y, h, p, tau):
     return out
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def rhs(mode, t, y, p, tau):
     """dy/dt in run mode `mode` (allocating; for scipy's solve_ivp and tests)."""
     dy = np.empty(N_STATE)
@@ -433,7 +435,7 @@ def rhs(mode, t, y, p, tau):
 
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _stop_value(mode, k, s, k1, t, P, T, L, t_f):
     """Stop constraint k after an RK4 step of length t (s) from s."""
     sc = _rk4_call(mode, s, k1, t, P, T)
@@ -441,7 +443,7 @@ def _stop_value(mode, k, s, k1, t, P, T, L, t_f):
     return _constraints(sc, xc, L, t_f)[k]
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _locate(mode, k, s, k1, h, ga, gb, P, T, L, t_f):
     """Time in (0, h] at which stop constraint k reaches zero inside the step from s.
 
@@ -459,7 +461,7 @@ def _locate(mode, k, s, k1, h, ga, gb, P, T, L, t_f):
 
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _record(traj, row, t, s, x):
     """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x."""
     traj[row, TRAJ_T_S] = t
@@ -470,7 +472,16 @@ def _record(traj, row, t, s, x):
     traj[row, TRAJ_HOLD_TORQUE] = x[AUX_HOLD_TORQUE]
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+def _finite(v):
+    """Whether every number of the tuple v is finite."""
+    for x in v:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
 def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     """Integrate run mode `mode` from y0 with fixed RK4 step h (s) until a stop constraint fires.
 
@@ -484,7 +495,8 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
     The state, its slope and the constraint values live in registers (tuples): each step
     evaluates the right-hand side four times, the fourth also being the next step's first
-    stage. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
+    stage. A step whose state (or aux) is not finite ends the run with REASON_NON_FINITE at the
+    last finite state. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
     P = (p[0], p[1], p[2], p[3], p[4],)
     T = (tau[0], tau[1],)
@@ -525,6 +537,12 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                     _record(traj, nrow, t_end, s, x)
                     nrow += 1
                 continue
+            if not (_finite(sn) and _finite(xn)):
+                # the state (or what it implies) is no longer a number: the last finite state is reported
+                reason = REASON_NON_FINITE
+                t_end = step * h
+                steps = step
+                break
             # a constraint was crossed inside this step: the first one in time stops the run
             hit = -1
             best = h
@@ -564,7 +582,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
 
 
-@njit(parallel=True, cache=True, fastmath=False)
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
 def initial_states(xs_cm, ys_cm, ps, settings, y0s, status):
     """Rest states [q, 0] for many body positions at once, in parallel (numba prange).
 
@@ -593,7 +611,7 @@ def initial_states(xs_cm, ys_cm, ps, settings, y0s, status):
             y0s[i, N_JOINTS + j] = 0.0 if code == INIT_OK else np.nan
 
 
-@njit(parallel=True, cache=True, fastmath=False)
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
 def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     """Many independent runs of run mode `mode` in one call, in parallel over cases (numba prange).
 
@@ -614,7 +632,7 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
 
 
 
-@njit(cache=True, fastmath=False, inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _drive(T2, tau):
     """Joint torques: T2 (dyne*cm) on every driven joint, 0 elsewhere (into tau)."""
     for j in range(N_JOINTS):
@@ -622,7 +640,7 @@ def _drive(T2, tau):
     tau[1] = T2
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
     """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out."""
     _drive(T2, tau)
@@ -630,7 +648,7 @@ def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
     return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model='numpy')
 def tune_one(mode, y0, p, t_f, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
     """The driven torque T2 (dyne*cm) giving ytravel = 0 from the rest state y0.
 
@@ -675,7 +693,7 @@ def tune_one(mode, y0, p, t_f, settings, h, t_max, grid, tol_mm, tol_T2, maxiter
             res[TUNE_RUN_OUT + k] = out[k]
 
 
-@njit(parallel=True, cache=True, fastmath=False)
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
 def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
     """tune_one for many positions at once, in parallel over rows (numba prange).
 
