@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["ArgumentParser", "run_cli"]
+__all__ = ["ArgumentParser", "run_cli", "output_file"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -13,6 +13,23 @@ class ArgumentParser(argparse.ArgumentParser):
 
     def error(self, message):  # noqa: D102 - argparse API
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def output_file(text: str) -> str:
+    """``type=`` of an option naming a file to write, checked when the arguments are parsed.
+
+    Empty, a missing folder, a folder, a FIFO or a device: a one-line usage
+    error (status 2) before anything runs -- see
+    :func:`beetleleg_gen.output.file_target`.
+    """
+    from beetleleg_gen.errors import InputError
+    from beetleleg_gen.output import file_target
+
+    try:
+        file_target(text, what="")
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def run_cli(prog: str, main, argv=None) -> int:

@@ -1,6 +1,19 @@
-"""An output folder that appears complete or not at all, and byte-stable file formats.
+"""Output files and folders that appear complete or not at all, and byte-stable file formats.
 
-:class:`OutputFolder` writes into a hidden temporary folder next to the target
+One file: :func:`write_file`
+    ``path`` names a regular file to create or to replace. The data go into a
+    temporary file beside it (``.NAME.tmp-PID-RANDOM``, created inside the
+    ``try``), renamed over ``path`` when complete; an error or an interrupt
+    removes it. A new file gets the mode the umask allows
+    (``0o666 & ~umask``), a replaced one keeps its mode (and its owner where
+    that may be set; other hard links to it keep the old data). A symbolic
+    link is followed: the regular file it names is replaced and the link stays.
+    Anything else at ``path`` -- a folder, a FIFO, a character or block device,
+    a socket, a link to nothing -- is refused and left untouched, as are an
+    empty path and a path whose folder does not exist. Every refusal and every
+    ``OSError`` is an :class:`~beetleleg_gen.errors.InputError` of one line.
+
+A folder: :class:`OutputFolder` writes into a hidden temporary folder next to the target
 (same parent, so the final rename is atomic) and renames it into place on
 :meth:`~OutputFolder.commit`, with ``manifest.json`` (every file's size and
 sha256) written last. An error or an interrupt before that removes the
@@ -19,13 +32,16 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
 import json
 import math
 import os
+import secrets
 import shutil
+import stat
 import tempfile
 from pathlib import Path
 
@@ -33,7 +49,7 @@ import numpy as np
 
 from beetleleg_gen.errors import InputError
 
-__all__ = ["OutputFolder", "fmt", "csv_text", "json_text", "GENERATOR"]
+__all__ = ["OutputFolder", "write_file", "file_target", "fmt", "csv_text", "json_text", "GENERATOR"]
 
 #: the ``generator`` key of our manifest.json; marks a folder this tool may replace
 GENERATOR = "beetleleg_gen.sweep"
@@ -91,6 +107,100 @@ def json_text(obj, compact: bool = False) -> str:
     if compact:
         return json.dumps(_jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False) + "\n"
     return json.dumps(_jsonable(obj), sort_keys=True, indent=1, allow_nan=False) + "\n"
+
+
+# -- names beside a target ------------------------------------------------------------------
+
+def _hidden(name: str, kind: str) -> str:
+    """``.NAME.KIND``: a hidden name beside ``name`` (the name cut to 200 characters, within NAME_MAX)."""
+    return f".{name[:200]}.{kind}"
+
+
+def _unique(parent: Path, prefix: str) -> Path:
+    """A fresh path ``PREFIX-PID-RANDOM`` in ``parent``: the pid says which process made it."""
+    return parent / f"{prefix}-{os.getpid()}-{secrets.token_hex(6)}"
+
+
+def _label(what: str, path) -> str:
+    """How messages name a path: ``trajectory 'run.csv'`` (or just ``'run.csv'``)."""
+    return f"{what} {os.fspath(path)!r}" if what else repr(os.fspath(path))
+
+
+# -- one file -------------------------------------------------------------------------------
+
+def file_target(path, what: str = "file") -> Path:
+    """The regular file :func:`write_file` would write for ``path``, checked; nothing is written.
+
+    ``path`` itself, or for a symbolic link the regular file it names (the
+    policy is in the module docstring). ``what`` names the file in messages.
+
+    Raises
+    ------
+    InputError
+        An empty path, a missing folder, an existing path that is not a
+        regular file nor a link to one (one line naming ``what`` and ``path``).
+    """
+    text = os.fspath(path)
+    label = _label(what, text)
+    if not text:
+        raise InputError(f"{label} is empty: give a file path, e.g. run.csv")
+    if text.endswith(os.sep):
+        raise InputError(f"{label} names a folder: give a file path, e.g. run.csv")
+    p, link = Path(text), False
+    try:
+        if p.is_symlink():
+            p, link = Path(os.path.realpath(p)), True
+        st = os.stat(p)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise InputError(f"{label} cannot be written: {exc.strerror or exc}") from None
+    via = f" (the link's target {str(p)!r})" if link else ""
+    if st is None and link:
+        raise InputError(f"{label} is a symbolic link to {str(p)!r}, which does not exist: give a file path")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file"
+        raise InputError(f"{label}{via} is {kind}: give a file path")
+    if not p.parent.is_dir():
+        raise InputError(f"{label}: folder {str(p.parent)!r} does not exist")
+    return p
+
+
+def write_file(path, data: bytes | str, what: str = "file") -> Path:
+    """Write ``data`` (``str``: UTF-8) to the regular file ``path`` atomically; returns the file written.
+
+    What is replaced, followed and refused is said in the module docstring;
+    every refusal and ``OSError`` is an :class:`InputError` of one line.
+    """
+    target = file_target(path, what)
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    tmp = None
+    try:
+        try:
+            old = os.stat(target)
+        except FileNotFoundError:
+            old = None
+        tmp = _unique(target.parent, _hidden(target.name, "tmp"))
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)   # the umask applies
+        with open(fd, "wb") as fh:
+            if old is not None:
+                if (old.st_uid, old.st_gid) != (os.geteuid(), os.getegid()):
+                    with contextlib.suppress(OSError):
+                        os.fchown(fd, old.st_uid, old.st_gid)
+                os.fchmod(fd, stat.S_IMODE(old.st_mode))
+            fh.write(data)
+            fh.flush()
+            os.fsync(fd)
+        os.replace(tmp, target)
+        tmp = None
+    except OSError as exc:
+        raise InputError(f"cannot write {_label(what, path)}: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    return target
 
 
 class OutputFolder:

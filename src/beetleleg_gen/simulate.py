@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from beetleleg_gen.cli import ArgumentParser, run_cli
+from beetleleg_gen.cli import ArgumentParser, output_file, run_cli
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
 
@@ -208,32 +208,32 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
 
 
 def write_trajectory_csv(result: RunResult, path: str | Path) -> None:
-    """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically."""
+    """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically.
+
+    Through :func:`beetleleg_gen.output.write_file`: a new file gets the umask's
+    mode, an existing regular file is replaced keeping its mode, a symbolic link
+    to one is written through; a folder, FIFO, device or missing folder is
+    refused with a one-line :class:`InputError`.
+    """
+    import io
+
+    from beetleleg_gen.output import write_file
+
     if result.trajectory is None:
         raise InputError("this result has no trajectory: run with trajectory=True")
     m = get_model(result.model)
     n = m.n
-    path = Path(path)
     header = (["t_ms"] + [f"theta{i + 1}_deg" for i in range(n)] + [f"dtheta{i + 1}_rad_s" for i in range(n)]
               + ["body_x_mm", "body_y_mm", "hold_torque_dyne_cm"])
     tr = result.trajectory
     cols = [tr[:, 0] * 1e3] + [np.degrees(tr[:, 1 + i]) for i in range(n)] \
         + [tr[:, 1 + n + i] for i in range(n)] + [tr[:, 2 * n + 1] * 10, tr[:, 2 * n + 2] * 10, tr[:, 2 * n + 3]]
-    data = np.column_stack(cols)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"cannot write trajectory {path}: folder {parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".traj-", suffix=".csv", dir=parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            w = csv.writer(fh, lineterminator="\n")
-            w.writerow(header)
-            for row in data:
-                w.writerow([repr(float(x)) for x in row])
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise InputError(f"cannot write trajectory {path}: {exc.strerror}") from None
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for row in np.column_stack(cols):
+        w.writerow([repr(float(x)) for x in row])
+    write_file(path, buf.getvalue(), what="trajectory")
 
 
 def _parse_param(text: str) -> tuple[str, float]:
@@ -290,7 +290,8 @@ def build_parser() -> ArgumentParser:
                     help="override a joint limit, degrees, e.g. theta2=40:150 (an empty side keeps the "
                          "spec's); repeatable")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
-    ap.add_argument("--trajectory", metavar="FILE.csv", help="write the body's trajectory as CSV")
+    ap.add_argument("--trajectory", metavar="FILE.csv", type=output_file,
+                    help="write the body's trajectory as CSV (a new or regular file; a link to one is followed)")
     return ap
 
 
