@@ -176,7 +176,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="out/audit", help="output folder (default out/audit)")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    folder = OutputFolder(args.out)          # checks --out before the (slow) audit
+    folder = OutputFolder(args.out, tool="beetleleg_gen.audit")   # checks --out before the (slow) audit
     with folder:
         from beetleleg_gen.derive.audit import run_audit
         result = run_audit()

@@ -1307,7 +1307,7 @@ def main(argv=None) -> int:
         print(json_text(run_cases(hyp, cases)), end="")
         return 0
     t0 = time.perf_counter()
-    folder = OutputFolder(args.out)
+    folder = OutputFolder(args.out, tool="beetleleg_gen.forensics")
     with folder:
         result = run(args.budget)
         folder.write_text("forensics.md", render_markdown(result))

@@ -717,7 +717,7 @@ def main(argv=None) -> int:
                              "(use coarser grids)")
     elif traj is not None:
         raise InputError("--trajectory applies to a custom sweep; the thesis study plots (6,8) at the tuned T2")
-    out = OutputFolder(args.out)
+    out = OutputFolder(args.out, tool="beetleleg_gen.sweep")
     t_ready = warm_up(models)
     t0 = time.perf_counter()
     count = Counter()

@@ -1,14 +1,19 @@
-"""``beetleleg_gen.output``: the safe file writer."""
+"""``beetleleg_gen.output``: the safe file writer, and output folders that only their own tool replaces."""
 
 from __future__ import annotations
 
+import json
 import os
 import stat
+import subprocess
+import sys
 
 import pytest
 
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.output import file_target, write_file
+from beetleleg_gen.output import OutputFolder, file_target, write_file
+
+SWEEP, AUDIT = "beetleleg_gen.sweep", "beetleleg_gen.audit"
 
 
 def _names(folder):
@@ -79,3 +84,105 @@ def test_an_interrupt_while_writing_leaves_the_old_file_and_no_temporary(tmp_pat
     with pytest.raises(KeyboardInterrupt):
         write_file(target, "after")
     assert _names(tmp_path) == ["t.csv"] and target.read_text() == "before"
+
+
+# -- OutputFolder ------------------------------------------------------------------------------
+
+def _make(target, tool, files=None, meta=None):
+    with OutputFolder(target, tool=tool) as out:
+        for name, text in (files or {"a.csv": "a\n"}).items():
+            out.write_text(name, text)
+        return out.commit(meta or {})
+
+
+def test_the_constructor_writes_nothing_and_the_with_block_cleans_up_after_an_error(tmp_path):
+    out = OutputFolder(tmp_path / "new" / "deeper" / "x", tool=SWEEP)
+    assert _names(tmp_path) == []
+    with pytest.raises(RuntimeError):
+        with out:
+            out.write_text("a.csv", "a\n")
+            assert sorted(p.name for p in (tmp_path / "new" / "deeper").iterdir())[0].startswith(".x.")
+            raise RuntimeError("boom")
+    assert _names(tmp_path) == []                                  # temporary folder, lock, parents: gone
+
+
+def test_a_folder_is_replaced_only_by_the_tool_that_wrote_it(tmp_path):
+    target = tmp_path / "x"
+    _make(target, SWEEP)
+    assert json.loads((target / "manifest.json").read_text())["generator"] == SWEEP
+    with pytest.raises(InputError, match=f"holds the output of {SWEEP} .*not of {AUDIT}"):
+        OutputFolder(target, tool=AUDIT)
+    _make(target, SWEEP, {"b.csv": "b\n"})                          # the same tool: replaced
+    assert _names(target) == ["b.csv", "manifest.json"]
+    assert _names(tmp_path) == ["x"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    _make(empty, AUDIT)
+    assert json.loads((empty / "manifest.json").read_text())["generator"] == AUDIT
+
+
+@pytest.mark.parametrize("change,needle", [
+    (lambda t: (t / "notes.md").write_text("mine"), "holds 'notes.md', which beetleleg_gen.sweep did not write"),
+    (lambda t: (t / "a.csv").write_text("edited\n"), "holds 'a.csv', changed since"),
+    (lambda t: (t / "sub").mkdir(), "holds 'sub', which"),
+    (lambda t: (t / "manifest.json").unlink(), "not an output of this tool"),
+], ids=["extra file", "changed file", "extra folder", "no manifest"])
+def test_anything_the_tool_did_not_write_there_is_refused_naming_it(tmp_path, change, needle):
+    target = tmp_path / "x"
+    _make(target, SWEEP)
+    change(target)
+    before = {p.name: p.is_dir() or p.read_bytes() for p in target.iterdir()}
+    with pytest.raises(InputError, match=needle) as exc:
+        OutputFolder(target, tool=SWEEP)
+    assert "\n" not in str(exc.value)
+    assert {p.name: p.is_dir() or p.read_bytes() for p in target.iterdir()} == before
+
+
+def test_a_file_added_while_the_run_writes_is_found_at_commit(tmp_path):
+    target = tmp_path / "x"
+    _make(target, SWEEP)
+    with pytest.raises(InputError, match="'notes.md'"):
+        with OutputFolder(target, tool=SWEEP) as out:
+            out.write_text("b.csv", "b\n")
+            (target / "notes.md").write_text("mine")
+            out.commit({})
+    assert _names(target) == ["a.csv", "manifest.json", "notes.md"] and _names(tmp_path) == ["x"]
+
+
+def test_manifests_from_before_the_tags_count_for_the_tool_they_name(tmp_path):
+    target = tmp_path / "x"
+    _make(target, SWEEP, meta={"tool": AUDIT})            # what audit wrote before: generator sweep, tool audit
+    manifest = json.loads((target / "manifest.json").read_text())
+    manifest["generator"] = SWEEP
+    (target / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(InputError, match=f"holds the output of {AUDIT}"):
+        OutputFolder(target, tool=SWEEP)
+    _make(target, AUDIT)
+
+
+def test_a_second_writer_of_the_same_folder_is_refused_naming_the_first(tmp_path):
+    target = tmp_path / "x"
+    with OutputFolder(target, tool=SWEEP) as out:
+        assert (tmp_path / ".x.lock").read_text() == f"{os.getpid()}\n"
+        with pytest.raises(InputError, match=rf"--out '{target}' is being written by another run "
+                                             rf"\(pid {os.getpid()}\); wait or choose another folder"):
+            with OutputFolder(target, tool=SWEEP):
+                pass
+        out.write_text("a.csv", "a\n")
+        out.commit({})
+    assert _names(tmp_path) == ["x"] and _names(target) == ["a.csv", "manifest.json"]
+
+
+def test_temporary_folders_of_dead_runs_are_removed_by_the_next_run(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    target = tmp_path / "x"
+    _make(target, SWEEP)
+    stale = [tmp_path / f".x.tmp-{dead.pid}-0123456789ab", tmp_path / f".x.old-{dead.pid}-0123456789ab"]
+    live = tmp_path / ".x.tmp-1-0123456789ab"                      # pid 1 is alive: not ours to remove
+    other = tmp_path / f".y.tmp-{dead.pid}-0123456789ab"           # another target's
+    for p in stale + [live, other]:
+        p.mkdir()
+        (p / "f.csv").write_text("partial")
+    _make(target, SWEEP)
+    assert _names(tmp_path) == sorted([live.name, other.name, "x"])

@@ -1,0 +1,80 @@
+"""``--out`` folders of sweep, audit and forensics in real processes: whose they are, one writer at a time."""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from tests.helpers import ROOT, run_cli
+
+SWEEP = ("-m", "beetleleg_gen.sweep")
+SMALL = ("--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--format", "csv")
+
+
+def _snapshot(folder: Path) -> dict:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+
+
+def _leftovers(target: Path) -> list[str]:
+    """Hidden temporary folders and lock files of ``target`` beside it."""
+    return sorted(p.name for p in target.parent.iterdir() if p.name.startswith(f".{target.name}."))
+
+
+@pytest.fixture
+def sweep_result(tmp_path):
+    out = tmp_path / "result"
+    r = run_cli(*SWEEP, *SMALL, "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+@pytest.mark.parametrize("tool,extra", [("audit", []), ("forensics", ["--budget", "1"])])
+def test_another_tool_does_not_replace_a_sweep_result(sweep_result, tool, extra):
+    before = _snapshot(sweep_result)
+    r = run_cli("-m", f"beetleleg_gen.{tool}", *extra, "--out", str(sweep_result))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert f"holds the output of beetleleg_gen.sweep (its manifest.json), not of beetleleg_gen.{tool}" in r.stderr
+    assert _snapshot(sweep_result) == before and _leftovers(sweep_result) == []
+
+
+def test_a_users_file_in_a_previous_result_stops_the_next_run(sweep_result):
+    (sweep_result / "notes.md").write_text("my notes\n")
+    before = _snapshot(sweep_result)
+    r = run_cli(*SWEEP, *SMALL, "--out", str(sweep_result))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "holds 'notes.md', which beetleleg_gen.sweep did not write there" in r.stderr
+    assert _snapshot(sweep_result) == before and _leftovers(sweep_result) == []
+    (sweep_result / "notes.md").unlink()
+    assert run_cli(*SWEEP, *SMALL, "--out", str(sweep_result)).returncode == 0     # its own output: replaced
+
+
+HOLD = textwrap.dedent("""
+    import sys
+    from beetleleg_gen.output import OutputFolder
+    with OutputFolder(sys.argv[1], tool="beetleleg_gen.sweep") as out:
+        out.write_text("first.csv", "first\\n")
+        print("writing", flush=True)
+        sys.stdin.readline()
+        out.commit({})
+""")
+
+
+def test_a_second_sweep_into_the_same_folder_is_refused_while_the_first_writes(tmp_path):
+    out = tmp_path / "shared"
+    first = subprocess.Popen([sys.executable, "-c", HOLD, str(out)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             text=True, cwd=ROOT)
+    try:
+        assert first.stdout.readline() == "writing\n"
+        r = run_cli(*SWEEP, *SMALL, "--out", str(out))
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+        assert (f"--out {str(out)!r} is being written by another run (pid {first.pid}); wait or choose another "
+                "folder") in r.stderr
+    finally:
+        first.communicate("\n", timeout=60)
+    assert first.returncode == 0
+    assert sorted(p.name for p in out.iterdir()) == ["first.csv", "manifest.json"] and _leftovers(out) == []
