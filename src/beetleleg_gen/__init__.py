@@ -13,7 +13,12 @@ its command line); its function of the same name runs one case:
 'joint3_slip'
 """
 
+import sys as _sys
 from importlib import import_module
+
+if _sys.argv[:1] == ["-m"]:     # `python -m beetleleg_gen.NAME` is starting: handle SIGINT/SIGTERM from now on
+    from beetleleg_gen import cli as _cli
+    _cli.install_early_handlers()
 
 __version__ = "0.1.0"
 

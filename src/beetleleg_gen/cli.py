@@ -1,11 +1,53 @@
-"""Shared command-line plumbing: one-line errors and exit codes."""
+"""Shared command-line plumbing: one-line errors, exit codes, SIGINT and SIGTERM.
+
+:func:`run_cli` runs a tool's ``main``. An :class:`~beetleleg_gen.errors.InputError`
+becomes one line and status 2. SIGINT and SIGTERM become one line
+``PROG: interrupted (SIGINT)`` and status 128 + the signal number (130, 143),
+after the tool's ``with OutputFolder(...)`` blocks have removed what they had
+begun to write:
+
+* While ``run_cli`` runs, both signals raise :class:`Interrupted` (a
+  ``KeyboardInterrupt``) in the main thread, and the first one is also recorded
+  for the whole process. A signal that arrives while a ``KeyboardInterrupt`` is
+  already being handled (inside an ``except`` clause or a ``with`` block's
+  exit, i.e. during the clean-up) is recorded but raises nothing more.
+* Code that must not be cut in half -- taking the lock, renaming a finished
+  folder into place, removing a temporary one -- runs under
+  :func:`signals_deferred`: a signal there is recorded, and acted on after.
+* An interrupt can be swallowed on the way: raised inside a weakref callback
+  or a ``__del__`` (numba's cache loading runs them), Python ignores it. The
+  record still counts: the unraisable hook keeps Python's "Exception ignored"
+  traceback off stderr, :class:`~beetleleg_gen.output.OutputFolder` stops at
+  the next file written and refuses to commit (:func:`raise_if_interrupted`),
+  and ``run_cli`` returns 130/143 even if ``main`` returned normally. (The
+  computation in between still runs; a second signal stops it at once.)
+* Before ``run_cli`` starts -- while ``python -m beetleleg_gen.sweep`` is still
+  importing numpy and numba -- the package's ``__init__`` calls
+  :func:`install_early_handlers` (only when one of :data:`CLI_MODULES` is being
+  started with ``-m``): a signal then gives the same line and status at once,
+  without a traceback (nothing has been written yet).
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 
-__all__ = ["ArgumentParser", "run_cli", "output_file"]
+__all__ = ["ArgumentParser", "run_cli", "output_file", "Interrupted", "raise_if_interrupted",
+           "signals_deferred", "install_early_handlers", "CLI_MODULES"]
+
+#: the signals :func:`run_cli` turns into a clean exit
+HANDLED = (signal.SIGINT, signal.SIGTERM)
+#: modules run as ``python -m beetleleg_gen.NAME`` whose ``main`` goes through :func:`run_cli`
+CLI_MODULES = ("simulate", "sweep", "audit", "forensics", "bench", "warm")
+
+_received: int | None = None     # the first handled signal (reset when run_cli returns)
+_deferred = 0                    # depth of signals_deferred() blocks
+_running = 0                     # depth of run_cli() calls
+_early_prog: str | None = None   # set by install_early_handlers()
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -32,17 +74,144 @@ def output_file(text: str) -> str:
     return text
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived while :func:`run_cli` ran; ``signum`` says which."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
+
+
+def raise_if_interrupted() -> None:
+    """Raise :class:`Interrupted` if a signal has been received (even if it was swallowed since)."""
+    if _received is not None:
+        raise Interrupted(_received)
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """A block that SIGINT/SIGTERM do not cut: a signal inside is only recorded.
+
+    Nothing is raised when the block ends; call :func:`raise_if_interrupted`
+    after it where the run should stop.
+    """
+    global _deferred
+    _deferred += 1
+    try:
+        yield
+    finally:
+        _deferred -= 1
+
+
+def _message(prog: str, signum: int) -> str:
+    return f"{prog}: interrupted ({signal.Signals(signum).name})"
+
+
+class _EarlyExit(SystemExit):
+    """A signal before :func:`run_cli` started: exit at once with 128 + its number."""
+
+    def __init__(self, signum: int):
+        super().__init__(128 + signum)
+        self.signum = int(signum)
+
+
+def _on_signal(signum, frame):
+    global _received
+    if _received is None:
+        _received = signum
+    if _deferred or isinstance(sys.exception(), (KeyboardInterrupt, _EarlyExit)):
+        return                            # recorded; the interrupt being handled already stops the run
+    if not _running:                      # `python -m beetleleg_gen.X` still importing: nothing written
+        print(_message(_early_prog or "beetleleg_gen", signum), file=sys.stderr)
+        raise _EarlyExit(signum)
+    raise Interrupted(signum)
+
+
+_next_unraisablehook = None
+
+
+def _unraisable(unraisable):
+    """Ours, raised where Python ignores exceptions (a weakref callback, a ``__del__``): not printed
+    (it is recorded; the run stops at its next output file or at the commit). Others: the previous hook."""
+    if isinstance(unraisable.exc_value, (Interrupted, _EarlyExit)):
+        return
+    (_next_unraisablehook or sys.__unraisablehook__)(unraisable)
+
+
+def _install():
+    """Our handlers for :data:`HANDLED` and our unraisable hook; returns what to restore (None off the
+    main thread, where signal handlers cannot be set)."""
+    global _next_unraisablehook
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    previous = ({s: signal.signal(s, _on_signal) for s in HANDLED}, sys.unraisablehook)
+    if sys.unraisablehook is not _unraisable:
+        _next_unraisablehook, sys.unraisablehook = sys.unraisablehook, _unraisable
+    return previous
+
+
+def _restore(previous) -> None:
+    if previous is not None:
+        handlers, sys.unraisablehook = previous
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
+
+
+def install_early_handlers() -> None:
+    """Handle SIGINT/SIGTERM from now on if this process is ``python -m beetleleg_gen.NAME`` of a CLI.
+
+    Called by ``beetleleg_gen/__init__.py`` while ``-m`` locates the module
+    (``sys.argv[0] == "-m"``); does nothing in any other process.
+    """
+    global _early_prog
+    argv = list(getattr(sys, "orig_argv", []))
+    module = None
+    for i, a in enumerate(argv[1:], 1):
+        if a == "-m" and i + 1 < len(argv):
+            module = argv[i + 1]
+            break
+        if a.startswith("-m") and len(a) > 2:
+            module = a[2:]
+            break
+    pkg, _, name = (module or "").partition(".")
+    if pkg == "beetleleg_gen" and name in CLI_MODULES:
+        _early_prog = f"python -m {module}"
+        _install()
+
+
 def run_cli(prog: str, main, argv=None) -> int:
-    """Run ``main(argv)``; turn an :class:`~beetleleg_gen.errors.InputError` into one line and status 2."""
+    """Run ``main(argv)`` and return the exit status.
+
+    0 (or what ``main`` returns); 2 and one line ``PROG: error: ...`` for an
+    :class:`~beetleleg_gen.errors.InputError`; 1 for a closed pipe; 130 / 143
+    and one line ``PROG: interrupted (SIGINT)`` for SIGINT / SIGTERM (see the
+    module's docstring). The signal handlers are in place only while it runs.
+    """
     from beetleleg_gen.errors import InputError
 
+    global _received, _running
+    previous = _install()
+    _running += 1
     try:
-        return int(main(argv) or 0)
-    except InputError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:
-        return 1
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+        line = None
+        try:
+            raise_if_interrupted()        # one that arrived while the tool was importing, and was swallowed
+            code = int(main(argv) or 0)
+        except InputError as exc:
+            code, line = 2, f"{prog}: error: {exc}"
+        except BrokenPipeError:
+            code = 1
+        except KeyboardInterrupt as exc:
+            signum = getattr(exc, "signum", signal.SIGINT)
+            code = 128 + (_received or signum)
+            line = _message(prog, _received or signum)
+        if _received is not None:         # also when main returned normally: an interrupt was swallowed
+            code, line = 128 + _received, _message(prog, _received)
+        with signals_deferred():
+            if line:
+                print(line, file=sys.stderr)
+        return code
+    finally:
+        _running -= 1
+        _received = None
+        _restore(previous)

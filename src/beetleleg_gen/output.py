@@ -58,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beetleleg_gen.cli import raise_if_interrupted, signals_deferred
 from beetleleg_gen.errors import InputError
 
 __all__ = ["OutputFolder", "write_file", "file_target", "fmt", "csv_text", "json_text"]
@@ -383,7 +384,9 @@ class OutputFolder:
         if self.tmp is not None or self._committed:
             raise RuntimeError("an OutputFolder is entered once")
         try:
-            self._open()
+            with signals_deferred():
+                self._open()
+            raise_if_interrupted()
         except BaseException as exc:
             self.abort()
             if isinstance(exc, OSError):
@@ -421,8 +424,10 @@ class OutputFolder:
                 shutil.rmtree(entry.path, ignore_errors=True)
 
     def _require_tmp(self) -> Path:
+        """The temporary folder; stops here if a signal was received (and swallowed) since."""
         if self.tmp is None:
             raise RuntimeError("write into an OutputFolder inside its with block, before commit")
+        raise_if_interrupted()
         return self.tmp
 
     @staticmethod
@@ -454,7 +459,11 @@ class OutputFolder:
 
     def commit(self, meta: dict) -> Path:
         """Write ``manifest.json`` (``meta``, the tool's tag, every file's size and sha256) and move the folder
-        into place, replacing the previous output (checked again now); the lock is released."""
+        into place, replacing the previous output (checked again now); the lock is released.
+
+        Raises :class:`~beetleleg_gen.cli.Interrupted` instead when SIGINT or
+        SIGTERM arrived during the run, even if something swallowed it.
+        """
         tmp = self._require_tmp()
         manifest = dict(meta)
         manifest["generator"] = self.tool
@@ -464,35 +473,39 @@ class OutputFolder:
             (tmp / "manifest.json").write_text(json_text(manifest), encoding="utf-8")
         except OSError as exc:
             raise self._cannot(exc, " (manifest.json)") from None
-        self._check_target()
-        old = None
-        try:
-            if os.path.lexists(self.target):
-                old = _unique(self.target.parent, _hidden(self.target.name, "old"))
-                os.replace(self.target, old)
-            os.replace(tmp, self.target)
-        except OSError as exc:
-            if old is not None and not os.path.lexists(self.target):
-                with contextlib.suppress(OSError):
-                    os.replace(old, self.target)        # the previous output back in place
-            raise self._cannot(exc) from None
-        self.tmp, self._committed, self._made_parents = None, True, []
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        self._lock.release()
+        raise_if_interrupted()
+        with signals_deferred():
+            self._check_target()
+            old = None
+            try:
+                if os.path.lexists(self.target):
+                    old = _unique(self.target.parent, _hidden(self.target.name, "old"))
+                    os.replace(self.target, old)
+                os.replace(tmp, self.target)
+            except OSError as exc:
+                if old is not None and not os.path.lexists(self.target):
+                    with contextlib.suppress(OSError):
+                        os.replace(old, self.target)        # the previous output back in place
+                raise self._cannot(exc) from None
+            self.tmp, self._committed, self._made_parents = None, True, []
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+            self._lock.release()
+        raise_if_interrupted()          # held during the rename: the new folder is in place, still 130/143
         return self.target
 
     def abort(self) -> None:
         """Remove the temporary folder, the lock and the parents this object created."""
-        if self.tmp is not None:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            self.tmp = None
-        if self._lock is not None:
-            self._lock.release()
-        for p in reversed(self._made_parents):
-            with contextlib.suppress(OSError):
-                p.rmdir()
-        self._made_parents = []
+        with signals_deferred():
+            if self.tmp is not None:
+                shutil.rmtree(self.tmp, ignore_errors=True)
+                self.tmp = None
+            if self._lock is not None:
+                self._lock.release()
+            for p in reversed(self._made_parents):
+                with contextlib.suppress(OSError):
+                    p.rmdir()
+            self._made_parents = []
 
     def __exit__(self, exc_type, exc, tb):
         if not self._committed:

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import stat
 import subprocess
 import sys
+import time
+import weakref
 
 import pytest
 
+from beetleleg_gen.cli import run_cli
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.output import OutputFolder, file_target, write_file
 
@@ -186,3 +190,50 @@ def test_temporary_folders_of_dead_runs_are_removed_by_the_next_run(tmp_path):
         (p / "f.csv").write_text("partial")
     _make(target, SWEEP)
     assert _names(tmp_path) == sorted([live.name, other.name, "x"])
+
+
+def test_an_interrupt_swallowed_on_the_way_still_ends_the_run_130_without_output(tmp_path, capsys):
+    target = tmp_path / "x"
+    before = signal.getsignal(signal.SIGINT)
+
+    def main(argv):
+        with OutputFolder(target, tool=SWEEP) as out:
+            out.write_text("a.csv", "a\n")
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(1)
+            except BaseException:        # a library that swallows it (numba's cache load has been seen to)
+                pass
+            out.commit({})
+        return 0
+
+    assert run_cli("prog", main, []) == 130
+    assert capsys.readouterr().err == "prog: interrupted (SIGINT)\n"
+    assert _names(tmp_path) == [] and signal.getsignal(signal.SIGINT) is before
+
+
+def test_an_interrupt_python_ignores_in_a_weakref_callback_stops_the_next_write_quietly(tmp_path, capsys):
+    target = tmp_path / "x"
+
+    class Leaf:
+        pass
+
+    def callback(ref):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(10000):        # the handler runs in here, where Python ignores what it raises
+            pass
+
+    def main(argv):
+        with OutputFolder(target, tool=SWEEP) as out:
+            out.write_text("a.csv", "a\n")
+            leaf = Leaf()
+            ref = weakref.ref(leaf, callback)
+            del leaf
+            assert ref() is None           # the callback ran; the interrupt raised in it was ignored
+            out.write_text("b.csv", "b\n")
+            out.commit({})
+        return 0
+
+    assert run_cli("prog", main, []) == 130
+    assert capsys.readouterr().err == "prog: interrupted (SIGINT)\n"       # no "Exception ignored in ..."
+    assert _names(tmp_path) == []
