@@ -15,8 +15,9 @@ begun to write:
   folder into place, removing a temporary one -- runs under
   :func:`signals_deferred`: a signal there is recorded, and acted on after.
 * An interrupt can be swallowed on the way: raised inside a weakref callback
-  or a ``__del__`` (numba's cache loading runs them), Python ignores it. The
-  record still counts: the unraisable hook keeps Python's "Exception ignored"
+  or a ``__del__`` (the garbage collector runs them anywhere), Python ignores
+  it -- a sweep was seen to print "Exception ignored in ... WeakKeyDictionary"
+  and exit 0 that way. The record still counts: the unraisable hook keeps Python's "Exception ignored"
   traceback off stderr, :class:`~beetleleg_gen.output.OutputFolder` stops at
   the next file written and refuses to commit (:func:`raise_if_interrupted`),
   and ``run_cli`` returns 130/143 even if ``main`` returned normally. (The
@@ -201,10 +202,9 @@ def run_cli(prog: str, main, argv=None) -> int:
             code, line = 2, f"{prog}: error: {exc}"
         except BrokenPipeError:
             code = 1
-        except KeyboardInterrupt as exc:
-            signum = getattr(exc, "signum", signal.SIGINT)
-            code = 128 + (_received or signum)
-            line = _message(prog, _received or signum)
+        except KeyboardInterrupt as exc:  # ours, or Python's own where ours are not installed
+            if _received is None:
+                _received = getattr(exc, "signum", signal.SIGINT)
         if _received is not None:         # also when main returned normally: an interrupt was swallowed
             code, line = 128 + _received, _message(prog, _received)
         with signals_deferred():
