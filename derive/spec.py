@@ -22,8 +22,9 @@ identifier or a key, so each follows a stated pattern (at most
 * joint, coordinate, link and mass names: Python identifiers,
   :data:`NAME_PATTERN`, not a keyword, not a dunder (``__x__``), not a name
   the generated module defines at its top level (:data:`GENERATED_MODULE_NAMES`:
-  ``mass_matrix``, ``run``, ``tune`` ...; and no upper-case name such as ``MODEL``
-  or ``OUT_REASON``: those are its constants), unique within their kind.
+  ``mass_matrix``, ``run``, ``tune`` ...; no upper-case name such as ``MODEL``
+  or ``OUT_REASON``: those are its constants; no name starting with ``_``: its
+  private kernels), unique within their kind.
 * coordinates also become local variables of the generated kernels, beside
   their rates ``d<coordinate>``: neither may be a kernel local or argument
   (:data:`KERNEL_LOCAL_NAMES`: ``q``, ``p``, ``M``, ``l1``, ``m2``, ``x0``,
@@ -175,6 +176,8 @@ def identifier_problem(name: str, *, coordinate: bool = False) -> str | None:
         return "it is a dunder name (__x__)"
     if name in GENERATED_MODULE_NAMES or _MODE_KERNEL.fullmatch(name) or _CONSTANT.fullmatch(name):
         return "it is a name the generated module defines"
+    if name.startswith("_"):
+        return "it starts with '_': such names are the generated module's own"
     if coordinate:
         for what, local in (("it", name), (f"its rate {'d' + name!r}", "d" + name)):
             if local in KERNEL_LOCAL_NAMES or _KERNEL_NUMBERED.fullmatch(local):

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 d845426625fd48c75c9f1694d27bb77431190ef8017b4220ccf7296e70a7adae (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 fba7958d55b486f44aa7c007181215f948bb15b66d4a38ab3269491bee1c5d24 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'd845426625fd48c75c9f1694d27bb77431190ef8017b4220ccf7296e70a7adae'
+INPUTS_SHA256 = 'fba7958d55b486f44aa7c007181215f948bb15b66d4a38ab3269491bee1c5d24'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
 

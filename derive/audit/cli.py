@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     """
     args = _parser().parse_args(argv)
     t0 = time.perf_counter()
-    folder = OutputFolder(args.out)          # checks --out before the (slow) audit
+    folder = OutputFolder(args.out, tool="beetleleg_gen.audit")   # checks --out before the (slow) audit
     with folder:
         result = run_audit()
         result["consequences"] = consequences()

@@ -22,17 +22,16 @@ Examples
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
-import os
 import sys
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from beetleleg_gen.cli import ArgumentParser, run_cli
+from beetleleg_gen.cli import ArgumentParser, output_file, run_cli
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RunSettings, settings_from  # noqa: F401
@@ -174,27 +173,24 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
 
 
 def write_trajectory_csv(result: RunResult, path: str | Path) -> None:
-    """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically."""
+    """Write a run's trajectory as CSV (t in ms, angles in deg, body in mm), atomically.
+
+    Through :func:`beetleleg_gen.output.write_file`: a new file gets the umask's
+    mode, an existing regular file is replaced keeping its mode, a symbolic link
+    to one is written through; a folder, FIFO, device or missing folder is
+    refused with a one-line :class:`InputError`.
+    """
+    from beetleleg_gen.output import write_file
+
     if result.trajectory is None:
         raise InputError("this result has no trajectory: run with trajectory=True")
     table = get_model(result.model).interface.trajectory_table(result.trajectory)
-    path = Path(path)
-    header = [name for name, _ in table]
-    data = np.column_stack([values for _, values in table])
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"cannot write trajectory {path}: folder {parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".traj-", suffix=".csv", dir=parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            w = csv.writer(fh, lineterminator="\n")
-            w.writerow(header)
-            for row in data:
-                w.writerow([repr(float(x)) for x in row])
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise InputError(f"cannot write trajectory {path}: {exc.strerror}") from None
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([name for name, _ in table])
+    for row in np.column_stack([values for _, values in table]):
+        w.writerow([repr(float(x)) for x in row])
+    write_file(path, buf.getvalue(), what="trajectory")
 
 
 def _parse_param(text: str) -> tuple[str, float]:
@@ -251,7 +247,8 @@ def build_parser() -> ArgumentParser:
                     help="override a joint limit, degrees, e.g. theta2=40:150 (an empty side keeps the "
                          "spec's); repeatable")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
-    ap.add_argument("--trajectory", metavar="FILE.csv", help="write the body's trajectory as CSV")
+    ap.add_argument("--trajectory", metavar="FILE.csv", type=output_file,
+                    help="write the body's trajectory as CSV (a new or regular file; a link to one is followed)")
     return ap
 
 
