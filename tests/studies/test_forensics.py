@@ -358,7 +358,7 @@ def test_best_is_a_local_optimum_of_every_property():
     # the search's best (as the report names it): no single property changed ranks higher
     nb = F.neighbourhood(BEST)
     for prop, entries in nb.items():
-        top = min(entries, key=F._rank_key)
+        top = min(entries, key=F.rank_key)
         assert top["chosen"], (prop, top["value"])
 
 
@@ -375,9 +375,9 @@ def test_records_never_take_a_row_off_the_step_grid():
             if mode != "grid_after" or stop == "at":
                 assert F.record_index(len(t_ms), 10, stop, mode) == max(
                     k for k in range(0, len(t_ms), 10) if abs(t_ms[k] - k * 0.1) < 1e-9)
-    assert F._every(1.0, 0.1) == 10 and F._every(None, 0.1) is None
+    assert F.steps_per_record(1.0, 0.1) == 10 and F.steps_per_record(None, 0.1) is None
     with pytest.raises(InputError, match="whole number of steps"):
-        F._every(0.5, 0.2)
+        F.steps_per_record(0.5, 0.2)
 
 
 def test_hypothesis_names_parse_back():
