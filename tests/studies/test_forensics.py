@@ -353,6 +353,51 @@ def test_each_half_of_the_rows_picks_the_same_program():
         assert e["half_a_matches"] > e["half_a_runner_up"] and e["half_b_matches"] > e["half_b_runner_up"], e
 
 
+# -- the generated kinematics ------------------------------------------------------------------
+def test_hip_travel_is_the_generated_end_of_link_2():
+    from beetleleg_gen.batch import initial_states
+
+    rows = load_rows("7.1")[:3]
+    got = F.evaluate(F.BASELINE.with_(point="hip", stop="grid_after"), rows)
+    m = get_model("three-link")
+    xs, ys = [r.x_mm for r in rows], [r.y_mm for r in rows]
+    res = run_batch(m, xs, ys, [r.T2 for r in rows], [r.t_f for r in rows], event_mode="grid_after")
+    q0 = initial_states(m, xs, ys)[0][:, :m.n]
+    p = m.params()
+    for k, g in enumerate(got):
+        start = m.module.joint_positions(q0[k].copy(), p)[2] * 10.0
+        end = m.module.joint_positions(res.y_end[k, :m.n].copy(), p)[2] * 10.0
+        assert (g["xtravel_mm"], g["ytravel_mm"]) == (end[0] - start[0], end[1] - start[1])
+
+
+def test_unit_output_is_the_generated_body_position_with_one_centimetre_links():
+    from beetleleg_gen.simulate import simulate
+
+    r = load_rows("6.1")[0]
+    got = F.evaluate(F.BASELINE.with_(stop="grid_after", two_link_output="unit"), [r])[0]
+    m = get_model("two-link")
+    run = simulate(m, r.x_mm, r.y_mm, r.T2, trajectory=True, event_mode="grid_after")
+    angles = run.trajectory[:, [run.trajectory_columns.index(c) for c in ("theta1", "theta2")]]
+    p = m.params({"l1_cm": 1.0, "l2_cm": 1.0})
+    start, end = (m.module.body_position(angles[i].copy(), p) * 10.0 for i in (0, -1))
+    assert (got["xtravel_mm"], got["ytravel_mm"]) == (end[0] - start[0], end[1] - start[1])
+
+
+def test_forensics_reaches_the_runtime_only_through_its_runtime_module():
+    import ast
+    from pathlib import Path
+
+    runtime_modules = ("beetleleg_gen.kernels", "beetleleg_gen.batch", "beetleleg_gen.simulate",
+                       "beetleleg_gen.generated", "numba")
+    for path in Path(F.__file__).parent.glob("*.py"):
+        if path.name == "runtime.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [node.module] if isinstance(node, ast.ImportFrom) else \
+                [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            assert not any(n and n.startswith(runtime_modules) for n in names), (path.name, names)
+
+
 # -- any case under a named hypothesis -------------------------------------------------------
 def test_best_is_a_local_optimum_of_every_property():
     # the search's best (as the report names it): no single property changed ranks higher

@@ -6,8 +6,10 @@ results here. Without recorded outputs a model's rows run as one batch and the t
 (``point = body``) or that of the coxa, the end of link 2 (``point = hip``), between the start and the
 stop. With ``record_ms`` each row runs once with every step recorded and the outputs are read at the
 last record (:func:`record_index`). The two-link program's own ways of writing the body's position
-(``two_link_output``) are read from the recorded steps too (:func:`two_link_positions`). Every run is
-cached: the search asks for the same runs under many hypotheses.
+(``two_link_output``) are read from the recorded steps too (:func:`two_link_positions`). Positions and
+velocities come from the generated kinematics (``body_position``, ``joint_positions``,
+``body_velocity``), with the link lengths a program wrote them with set in the parameter vector. Every
+run is cached: the search asks for the same runs under many hypotheses.
 """
 
 from __future__ import annotations
@@ -21,7 +23,10 @@ from beetleleg_gen.forensics import runtime
 from beetleleg_gen.forensics.hypotheses import Hypothesis, steps_per_record
 from beetleleg_gen.thesis_data import ThesisRow
 
-__all__ = ["evaluate", "record_index", "two_link_positions", "row_trace"]
+__all__ = ["evaluate", "record_index", "two_link_positions", "unit_link_params", "row_trace"]
+
+#: the joint whose travel ``point = hip`` reports: the coxa, at the end of link 2 (0 is the foot)
+HIP_JOINT = 2
 
 
 def _params_key(params: dict) -> tuple:
@@ -36,23 +41,30 @@ def _unkey(key):
     return None if key is None else dict(key)
 
 
-def _hip(angles: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Hip (end of link 2) relative to the foot, mm, from theta1, theta2 (thesis A.1: x = l1 c1 - l2 c12)."""
-    th1, th2 = angles[..., 0], angles[..., 1]
-    return (p[0] * np.cos(th1) - p[1] * np.cos(th1 + th2)) * 10.0, (p[0] * np.sin(th1) - p[1] * np.sin(th1 + th2)) * 10.0
+def _hip_mm(model: str, angles, p: np.ndarray) -> np.ndarray:
+    """The hip (:data:`HIP_JOINT`) relative to the foot for each row of joint ``angles``, mm (x, y)."""
+    return runtime.joint_positions_cm(model, angles, p, HIP_JOINT) * 10.0
+
+
+@functools.lru_cache(maxsize=1024)
+def _start_hip(model: str, rows: tuple, params: tuple) -> np.ndarray:
+    """The hip at the start of each of ``rows``, mm: it depends on the parameters, not on step, stop or limits."""
+    pd = dict(params)
+    q0 = runtime.start_angles(model, [r.x_mm for r in rows], [r.y_mm for r in rows], pd)
+    return _hip_mm(model, q0, runtime.param_vector(model, pd))
 
 
 @functools.lru_cache(maxsize=4096)
 def _batch(model: str, rows: tuple, params: tuple, step_ms: float, event_mode: str, limits=None) -> dict:
     """Time, body travel and hip travel of ``rows`` run as one batch of ``model``."""
-    xs, ys, pd = [r.x_mm for r in rows], [r.y_mm for r in rows], dict(params)
-    ends = runtime.run_ends(model, xs, ys, [r.T2 for r in rows], [r.t_f for r in rows], params=pd, step_ms=step_ms,
-                            event_mode=event_mode, limits_deg=_unkey(limits))
-    q0 = runtime.start_angles(model, xs, ys, pd)
-    p = runtime.param_vector(model, pd)
-    hx0, hy0 = _hip(q0, p)
-    hx1, hy1 = _hip(ends.angles_end, p)
-    return {"time_ms": ends.time_ms, "body": (ends.xtravel_mm, ends.ytravel_mm), "hip": (hx1 - hx0, hy1 - hy0)}
+    pd = dict(params)
+    ends = runtime.run_ends(model, [r.x_mm for r in rows], [r.y_mm for r in rows], [r.T2 for r in rows],
+                            [r.t_f for r in rows], params=pd, step_ms=step_ms, event_mode=event_mode,
+                            limits_deg=_unkey(limits))
+    h0 = _start_hip(model, rows, params)
+    h1 = _hip_mm(model, ends.angles_end, runtime.param_vector(model, pd))
+    return {"time_ms": ends.time_ms, "body": (ends.xtravel_mm, ends.ytravel_mm),
+            "hip": (h1[:, 0] - h0[:, 0], h1[:, 1] - h0[:, 1])}
 
 
 @functools.lru_cache(maxsize=4096)
@@ -116,32 +128,60 @@ def _recorded(model: str, row: ThesisRow, params: tuple, step_ms: float, event_m
     tr = _trace(model, row, params, step_ms, event_mode, limits)
     last = record_index(len(tr.t_ms), steps_per_record(record_ms, step_ms), record_stop, event_mode)
     if point == "hip":
-        x, y = _hip(tr.angles, runtime.param_vector(model, dict(params)))
+        pos = _hip_mm(model, tr.angles[[0, last]], runtime.param_vector(model, dict(params)))
     else:
-        x, y = tr.body_mm[:, 0], tr.body_mm[:, 1]
+        pos = tr.body_mm[[0, last]]
     t = tr.t_ms[last] if time_from == "record" else tr.time_ms
-    return t, x[last] - x[0], y[last] - y[0]
+    return t, pos[1, 0] - pos[0, 0], pos[1, 1] - pos[0, 1]
 
 
-def two_link_positions(th1, th2, output: str, l1_cm: float, l2_cm: float):
+def unit_link_params(p: np.ndarray) -> np.ndarray:
+    """The two-link parameter vector ``p`` with both link lengths 1 cm: the printed ``1.`` of ch. 4.2."""
+    return runtime.with_params("two-link", p, l1_cm=1.0, l2_cm=1.0)
+
+
+def _single_length_params(p: np.ndarray) -> np.ndarray:
+    """The two-link parameter vector ``p`` with l1 for both links (the one length symbol of ch. 4.2's x_2)."""
+    return runtime.with_params("two-link", p, l2_cm=runtime.param_value("two-link", p, "l1_cm"))
+
+
+def two_link_positions(angles, output: str, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The body's (x, y) in mm as a two-link program would write them under ``output``.
 
-    ``state``: x = l1 cos th1 - l2 cos(th1 + th2), y = l1 sin th1 - l2 sin(th1 + th2) (ch. 4.2);
-    ``y_l1``: l1 for both links in y; ``unit``: 1 cm for both links in x and y (the printed
-    ``x_2 = 1.cos th1 - 1.cos(th1 + th2)``).
+    Parameters
+    ----------
+    angles : array_like
+        Rows of joint angles (theta1, theta2), rad.
+    output : str
+        ``state``: the generated body position (x = l1 cos th1 - l2 cos(th1 + th2), y likewise, ch. 4.2);
+        ``y_l1``: l1 for both links in y; ``unit``: 1 cm for both links in x and y (the printed
+        ``x_2 = 1.cos th1 - 1.cos(th1 + th2)``).
+    p : numpy.ndarray
+        The two-link parameter vector of the run (the dynamics' lengths).
+
+    Returns
+    -------
+    x, y : numpy.ndarray
+        One value per row of ``angles``.
 
     Examples
     --------
-    >>> x, y = two_link_positions(np.pi / 2, np.pi / 2, "unit", 1.04, 1.19)
-    >>> round(float(x), 12), round(float(y), 12)
+    >>> x, y = two_link_positions([[np.pi / 2, np.pi / 2]], "unit", runtime.param_vector("two-link", {}))
+    >>> round(float(x[0]), 12), round(float(y[0]), 12)
     (10.0, 10.0)
     """
-    if output == "unit":
-        l1_cm = l2_cm = 1.0
-    ly = l1_cm if output == "y_l1" else l2_cm
-    x = (l1_cm * np.cos(th1) - l2_cm * np.cos(th1 + th2)) * 10.0
-    y = (l1_cm * np.sin(th1) - ly * np.sin(th1 + th2)) * 10.0
-    return x, y
+    pos = runtime.body_positions_cm("two-link", angles, unit_link_params(p) if output == "unit" else p) * 10.0
+    y = pos[:, 1]
+    if output == "y_l1":
+        y = runtime.body_positions_cm("two-link", angles, _single_length_params(p))[:, 1] * 10.0
+    return pos[:, 0], y
+
+
+def _velocity_sum(model: str, states: np.ndarray, p: np.ndarray, output: str, dt: float) -> tuple[float, float]:
+    """Travel (mm) as the sum of the body velocity at each of ``states`` times ``dt`` (s): ``vsum``/``vsum_y_l1``."""
+    v = runtime.body_velocities_cm_s(model, states, p)
+    vy = v[:, 1] if output == "vsum" else runtime.body_velocities_cm_s(model, states, _single_length_params(p))[:, 1]
+    return float(np.sum(v[:, 0]) * dt * 10.0), float(np.sum(vy) * dt * 10.0)
 
 
 @functools.lru_cache(maxsize=8192)
@@ -152,27 +192,19 @@ def _two_link_output(model: str, row: ThesisRow, params: tuple, step_ms: float, 
 
     Records are every ``record_ms / step_ms`` steps from the start (every step without ``record_ms``),
     the last one chosen by :func:`record_index`. ``state``, ``y_l1`` and ``unit`` take the positions
-    (:func:`two_link_positions`) at the last record; ``vsum*`` sums the body velocity at every record
-    but the last times the record interval.
+    (:func:`two_link_positions`) at the last record; ``vsum*`` sums the body velocity (thesis A.5) at
+    every record but the last times the record interval.
     """
     tr = _trace(model, row, params, step_ms, event_mode, limits)
     p = runtime.param_vector(model, dict(params))
-    l1, l2 = p[0], p[1]
-    th1, th2 = tr.angles[:, 0], tr.angles[:, 1]
     n = steps_per_record(record_ms, step_ms)
     last = record_index(len(tr.t_ms), n, record_stop, event_mode)
     if output in ("state", "y_l1", "unit"):
-        x, y = two_link_positions(th1, th2, output, l1, l2)
-        xt, yt = x[last] - x[0], y[last] - y[0]
+        x, y = two_link_positions(tr.angles[[0, last]], output, p)
+        xt, yt = x[1] - x[0], y[1] - y[0]
     else:
-        ly = l1 if output == "vsum_y_l1" else l2
-        w1, w2 = tr.states[:, 2], tr.states[:, 3]
-        idx = np.arange(0, last + 1, n or 1)
-        a, b, u1, u12 = th1[idx], th1[idx] + th2[idx], w1[idx], w1[idx] + w2[idx]
-        vx = -u1 * l1 * np.sin(a) + l2 * u12 * np.sin(b)          # A.5 v1 (l3 = 0), cm/s
-        vy = u1 * l1 * np.cos(a) - ly * u12 * np.cos(b)
-        dt = (n or 1) * step_ms * 1e-3
-        xt, yt = float(np.sum(vx[:-1]) * dt * 10.0), float(np.sum(vy[:-1]) * dt * 10.0)
+        xt, yt = _velocity_sum(model, tr.states[np.arange(0, last + 1, n or 1)[:-1]], p, output,
+                               (n or 1) * step_ms * 1e-3)
     t = tr.t_ms[last] if (time_from == "record" and record_ms is not None) else tr.time_ms
     return float(t), float(xt), float(yt)
 

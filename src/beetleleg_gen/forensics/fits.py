@@ -14,7 +14,7 @@ import numpy as np
 
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.forensics import runtime
-from beetleleg_gen.forensics.emulation import record_index, row_trace
+from beetleleg_gen.forensics.emulation import record_index, row_trace, unit_link_params
 from beetleleg_gen.forensics.hypotheses import PROPERTIES, Hypothesis, steps_per_record
 from beetleleg_gen.forensics.matching import printed_decimals, published_rows, rounds_to, row_key
 from beetleleg_gen.thesis_data import ThesisRow
@@ -35,19 +35,19 @@ def _fit_length(a: np.ndarray, b: np.ndarray) -> dict:
 
 
 def _unit_travel(hyp: Hypothesis, rows: list[ThesisRow]) -> tuple[np.ndarray, np.ndarray]:
-    """Per row, the body's travel under ``hyp`` written with 1 (cm) for both link lengths: x and y (y: rows
-    with a printed ytravel only)."""
+    """Per row, the body's travel under ``hyp`` with both link lengths 1: x and y (y: rows with a printed
+    ytravel only), in cm per cm of link length (the generated body position, :func:`unit_link_params`)."""
     opts = hyp.run_options("two-link")
     n = steps_per_record(hyp.values["record_ms"], float(opts["step_ms"]))
+    unit = unit_link_params(runtime.param_vector("two-link", opts["params"]))
     ax, ay = [], []
     for r in rows:
         tr = row_trace("two-link", r, opts)
         last = record_index(len(tr.t_ms), n, hyp.values["record_stop"], opts["event_mode"])
-        th1, th2 = tr.angles[:, 0], tr.angles[:, 1]
-        a = lambda f, i: f(th1[i]) - f(th1[i] + th2[i])  # noqa: E731
-        ax.append(a(np.cos, last) - a(np.cos, 0))
+        (x0, y0), (x1, y1) = runtime.body_positions_cm("two-link", tr.angles[[0, last]], unit)
+        ax.append(x1 - x0)
         if r.ytravel_mm is not None:
-            ay.append(a(np.sin, last) - a(np.sin, 0))
+            ay.append(y1 - y0)
     return np.asarray(ax), np.asarray(ay)
 
 

@@ -8,13 +8,17 @@ file, so a change of the kernel interface is made here alone.
 
 Models are named as the runtime names them (``"two-link"``, ``"three-link-printed"``). A run takes
 its parameters as overrides by name (``{"m1_g": 0.02}``); the kinematics take the model's parameter
-vector (:func:`param_vector`, :func:`with_params`), in the model's ``PARAM_NAMES`` order.
+vector (:func:`param_vector`, :func:`with_params`), in the model's ``PARAM_NAMES`` order. Positions
+and velocities are those of the generated modules: cm and cm/s, relative to the foot.
 
 Examples
 --------
->>> p = param_vector("two-link", {"m1_g": 0.02})
->>> param_value("two-link", p, "m1_g"), param_value("two-link", with_params("two-link", p, l1_cm=1.0), "l1_cm")
-(0.02, 1.0)
+>>> p = param_vector("two-link", {})
+>>> [round(float(v), 3) for v in body_positions_cm("two-link", [[math.pi / 2, math.pi / 2]], p)[0]]
+[1.19, 1.04]
+>>> [round(float(v), 3) for v in body_positions_cm("two-link", [[math.pi / 2, math.pi / 2]],
+...                                                 with_params("two-link", p, l1_cm=1.0, l2_cm=1.0))[0]]
+[1.0, 1.0]
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ from beetleleg_gen.kernels import check_finite, get_model
 from beetleleg_gen.simulate import simulate
 
 __all__ = ["Ends", "Trace", "check_finite", "check_start", "has_friction", "friction_default", "joint_limits_rad",
-           "param_vector", "param_value", "with_params", "run_ends", "start_angles", "run_trace"]
+           "param_vector", "param_value", "with_params", "run_ends", "start_angles", "run_trace",
+           "body_positions_cm", "joint_positions_cm", "body_velocities_cm_s"]
 
 
 def _model(model):
@@ -173,3 +178,31 @@ def run_trace(model, x_mm: float, y_mm: float, T2: float, t_f: float | None, *, 
         a.setflags(write=False)
     return Trace(r.time_ms, t_ms, states, body)
 
+
+# -- the generated kinematics, row by row -------------------------------------------------------------
+def _each_row(kernel, rows, p: np.ndarray) -> np.ndarray:
+    """``kernel(row, p)`` (an (x, y) pair) for every row of ``rows``: array (rows, 2)."""
+    rows = np.array(rows, dtype=np.float64)          # a writable C-contiguous copy: the kernels' compiled type
+    out = np.empty((len(rows), 2))
+    for i in range(len(rows)):
+        out[i] = kernel(rows[i], p)
+    return out
+
+
+def body_positions_cm(model, angles, p: np.ndarray) -> np.ndarray:
+    """The body's (x, y) relative to the foot for each row of joint ``angles`` (generated ``body_position``), cm."""
+    return _each_row(_model(model).module.body_position, angles, p)
+
+
+def joint_positions_cm(model, angles, p: np.ndarray, joint: int) -> np.ndarray:
+    """The (x, y) of ``joint`` (0 the foot, k the end of link k) for each row of ``angles``, cm.
+
+    From the generated ``joint_positions``.
+    """
+    jp = _model(model).module.joint_positions
+    return _each_row(lambda q, pv: jp(q, pv)[joint], angles, p)
+
+
+def body_velocities_cm_s(model, states, p: np.ndarray) -> np.ndarray:
+    """The body's (vx, vy) for each row of ``states`` (angles, then rates), cm/s (generated ``body_velocity``)."""
+    return _each_row(_model(model).module.body_velocity, states, p)
