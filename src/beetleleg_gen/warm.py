@@ -19,7 +19,7 @@ __all__ = ["warm", "main"]
 
 
 def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
-    """Compile (or load) the single-run, batch and tuning kernels of ``models``.
+    """Compile (or load) the single-run, batch and tuning kernels of ``models``, and their kinematics.
 
     Returns
     -------
@@ -40,6 +40,8 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
             simulate(name, 6.0, 8.0, 0.0, frictionless=True)
         warm_up([name])
         m.kernel("energy")(m.initial_state(6.0, 8.0), m.params())
+        for kinematics in ("body_position", "joint_positions"):       # body_velocity: in simulate
+            m.kernel(kinematics)(m.initial_angles(6.0, 8.0), m.params())
         took[name] = time.perf_counter() - t0
         if verbose:
             print(f"warm: {name} kernels ready in {took[name]:.1f} s", flush=True)
