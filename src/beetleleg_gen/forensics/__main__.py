@@ -5,4 +5,5 @@ import sys
 from beetleleg_gen.cli import run_cli
 from beetleleg_gen.forensics.cli import main
 
-sys.exit(run_cli("beetleleg_gen.forensics", main))
+if __name__ == "__main__":
+    sys.exit(run_cli("beetleleg_gen.forensics", main))
