@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from beetleleg_gen.convergence import ERROR_FIELDS, refine, warn_not_converged
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, ResolvedSettings, RunSettings, settings_from
@@ -225,11 +226,16 @@ class BatchResult:
         Torque holding the friction joint at the stop (locked mode), else NaN.
     y_end : numpy.ndarray
         (cases, N_STATE) final states.
+    step_ms : numpy.ndarray
+        The RK4 step of each case's reported run, ms (refined per case when no step was given).
+    converged : numpy.ndarray of object
+        True / False from each case's step-doubling error estimate (None: not run or not checked).
+    err_time_ms, err_xtravel_mm, err_ytravel_mm : numpy.ndarray
+        That estimate: |result - result at twice the step| (:mod:`beetleleg_gen.convergence`).
     """
 
     model: str
     mode: str
-    step_ms: float
     x_mm: np.ndarray
     y_mm: np.ndarray
     T2: np.ndarray
@@ -242,6 +248,11 @@ class BatchResult:
     steps: np.ndarray
     hold_torque_end: np.ndarray
     y_end: np.ndarray
+    step_ms: np.ndarray
+    converged: np.ndarray
+    err_time_ms: np.ndarray
+    err_xtravel_mm: np.ndarray
+    err_ytravel_mm: np.ndarray
 
     def __len__(self) -> int:
         return len(self.x_mm)
@@ -259,7 +270,7 @@ class BatchResult:
 
 
 def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
-              step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+              step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
               params: dict | None = None, event_mode: str = "located", limits_deg: dict | None = None,
               progress=None, settings: RunSettings | None = None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
@@ -278,8 +289,11 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         a friction joint.
     frictionless : bool
         Let the friction joint turn freely instead (run mode ``free``).
-    step_ms, t_max_ms : float
-        Fixed RK4 step and give-up time, ms.
+    step_ms : float, optional
+        Fixed RK4 step, ms; None (default): the run mode's start step, refined per case
+        until converged (:mod:`beetleleg_gen.convergence`).
+    t_max_ms : float
+        Give-up time, ms.
     params : dict, optional
         Parameter overrides by name (cgs).
     event_mode : str
@@ -288,12 +302,14 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     limits_deg : dict, optional
         Joint limit overrides, degrees: ``{"theta2": (40, 150)}``.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each chunk of cases; the work
-        is then split into about 50 calls (same results).
+        Called as ``progress(done, total)`` after each chunk of cases of the first pass.
     settings : RunSettings, optional
-        ``frictionless`` ... ``limits_deg`` (and ``threads``) at once, instead of one by one.
+        ``frictionless`` ... ``limits_deg`` (and ``threads``, ``check``) at once, instead of one by one.
 
-    The inputs broadcast against each other (scalars repeat).
+    The inputs broadcast against each other (scalars repeat). Cases are run in chunks of
+    about half a second each, so an interrupt is seen within that; results do not depend
+    on the chunks or the thread count. Cases not converged are reported with a
+    :class:`~beetleleg_gen.convergence.NotConvergedWarning`.
 
     Returns
     -------
@@ -307,32 +323,21 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     """
     m = model if isinstance(model, Model) else get_model(model)
     mod = m.module
-    ifc = m.interface
     s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
-                  event_mode=event_mode, limits_deg=limits_deg)
+                      event_mode=event_mode, limits_deg=limits_deg)
     rs = s.resolve(m)
     (xs, ys, T2s), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
     n = len(xs)
-    p = rs.params
     y0s, status = initial_states(m, xs, ys, dict(s.params), rs.kernel_settings)
-    ok = np.array([st == "ok" for st in status], dtype=bool)
-    idx = np.flatnonzero(ok)
+    idx = np.flatnonzero(np.array([st == "ok" for st in status], dtype=bool))
     taus = np.zeros((len(idx), m.n))
     for j in m.driven:
         taus[:, j] = T2s[idx]
-    y0 = np.ascontiguousarray(y0s[idx])
-    ps = np.tile(p, (len(idx), 1))
-    tf_run = np.ascontiguousarray(tfs[idx])
-    y_ends = np.full((len(idx), mod.N_STATE), np.nan)
-    outs = ifc.out_buffer(len(idx))
-    kernel = m.kernel("run_batch")
     with threads_of(s):
-        for sl in chunked(len(idx), progress, 256):
-            kernel(rs.mode_code, y0[sl], ps[sl], taus[sl], tf_run[sl], rs.kernel_settings, s.h_s, s.t_max_s,
-                   y_ends[sl], outs[sl])
-            if progress is not None:
-                progress(sl.stop, len(idx))
-    r = ifc.decode_runs(outs)
+        r = refine(batch_runner(m, rs, np.ascontiguousarray(y0s[idx]), np.tile(rs.params, (len(idx), 1)), taus,
+                                np.ascontiguousarray(tfs[idx]), progress),
+                   len(idx), rs.h_s, s.t_max_s, auto=rs.auto, check=rs.check)
+    warn_not_converged(f"run_batch {m.name}", r["converged"], r["step_ms"])
 
     def spread(values, fill=np.nan, dtype=float):
         full = np.full(n, fill, dtype=dtype)
@@ -340,9 +345,9 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         return full
 
     y_end = np.full((n, mod.N_STATE), np.nan)
-    y_end[idx] = y_ends
+    y_end[idx] = r["y_end"]
     return BatchResult(
-        model=m.name, mode=rs.mode, step_ms=float(s.step_ms), x_mm=xs.copy(), y_mm=ys.copy(), T2=T2s.copy(),
+        model=m.name, mode=rs.mode, x_mm=xs.copy(), y_mm=ys.copy(), T2=T2s.copy(),
         t_f=tfs if rs.locked else np.full(n, np.nan), start_status=status,
         reason=spread(r["reason"], -1, np.int64),
         time_ms=spread(r["time_ms"]),
@@ -350,11 +355,54 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         ytravel_mm=spread(r["ytravel_mm"]),
         steps=spread(r["steps"], -1, np.int64),
         hold_torque_end=spread(r["hold_torque_end"]) if rs.locked else np.full(n, np.nan),
-        y_end=y_end,
+        y_end=y_end, step_ms=spread(r["step_ms"]), converged=spread(r["converged"], None, object),
+        **{f: spread(r[f]) for f in ERROR_FIELDS},
     )
 
 
-def run_cases(cases, *, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=None):
+    """``run_at(idx, h_s, t_max_s)``: the cases ``idx`` run by the batch kernel, decoded (for
+    :func:`beetleleg_gen.convergence.refine`); progress is reported on the first call only."""
+    ifc = m.interface
+    kernel = m.kernel("run_batch")
+    calls = []
+
+    def run_at(idx, h_s, t_max_s):
+        y0, p, tau, tf = (np.ascontiguousarray(a[idx]) for a in (y0s, ps, taus, t_fs))
+        y_ends = np.full((len(idx), m.module.N_STATE), np.nan)
+        outs = ifc.out_buffer(len(idx))
+        report = progress if not calls else None
+        calls.append(len(idx))
+        for sl in timed_chunks(len(idx)):
+            kernel(rs.mode_code, y0[sl], p[sl], tau[sl], tf[sl], rs.kernel_settings, h_s, t_max_s, y_ends[sl],
+                   outs[sl])
+            if report is not None:
+                report(sl.stop, len(idx))
+        d = ifc.decode_runs(outs)
+        d["y_end"] = y_ends
+        return d
+    return run_at
+
+
+def timed_chunks(total: int, seconds: float = 0.5, first: int = 32):
+    """Slices covering ``range(total)``, each sized from the time the previous ones took to take about
+    ``seconds``: a long batch returns to Python (and sees an interrupt) that often."""
+    import time
+
+    start = 0
+    size = min(first, total)
+    while start < total:
+        stop = min(total, start + max(1, size))
+        t0 = time.perf_counter()
+        yield slice(start, stop)
+        dt = time.perf_counter() - t0
+        per = dt / (stop - start)
+        size = int(seconds / per) if per > 0 else 4 * size
+        size = max(1, min(size, 8 * (stop - start) + 1))
+        start = stop
+
+
+def run_cases(cases, *, step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
               progress=None) -> list[dict]:
     """Run ``(model, x_mm, y_mm, T2, t_f)`` cases of any models: one batch call per model.
 
@@ -402,5 +450,5 @@ def run_cases(cases, *, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFA
                       "t_f": None if tf is None else float(res.t_f[k]), "start_status": res.start_status[k],
                       "stop_reason": reasons[k], "time_ms": float(res.time_ms[k]),
                       "xtravel_mm": float(res.xtravel_mm[k]), "ytravel_mm": float(res.ytravel_mm[k]),
-                      "steps": int(res.steps[k])}
+                      "steps": int(res.steps[k]), "step_ms": float(res.step_ms[k]), "converged": res.converged[k]}
     return out

@@ -180,6 +180,37 @@ def install_early_handlers() -> None:
         _install()
 
 
+#: environment variables the kernels read, and what each allows
+ENVIRONMENT = {"NUMBA_NUM_THREADS": "a whole number >= 1 (threads for the batch kernels)"}
+
+
+def check_environment(environ=None) -> None:
+    """Refuse a bad value of an environment variable the kernels read (one line naming it).
+
+    numba would otherwise raise a traceback when the first parallel kernel loads.
+
+    Examples
+    --------
+    >>> check_environment({"NUMBA_NUM_THREADS": "0"})
+    Traceback (most recent call last):
+    ...
+    beetleleg_gen.errors.InputError: NUMBA_NUM_THREADS = '0' is not allowed: give a whole number >= 1 (threads for the batch kernels)
+    """
+    import os
+
+    from beetleleg_gen.errors import InputError
+
+    env = os.environ if environ is None else environ
+    value = env.get("NUMBA_NUM_THREADS")
+    if value is not None:
+        try:
+            ok = int(value.strip()) >= 1
+        except ValueError:
+            ok = False
+        if not ok:
+            raise InputError(f"NUMBA_NUM_THREADS = {value!r} is not allowed: give {ENVIRONMENT['NUMBA_NUM_THREADS']}")
+
+
 def run_cli(prog: str, main, argv=None) -> int:
     """Run ``main(argv)`` and return the exit status.
 
@@ -190,13 +221,19 @@ def run_cli(prog: str, main, argv=None) -> int:
     """
     from beetleleg_gen.errors import InputError
 
+    import warnings
+
     global _received, _running
     previous = _install()
     _running += 1
+    shown = warnings.showwarning
+    warnings.showwarning = lambda message, category, *a, **k: print(f"{prog}: warning: {message}",
+                                                                     file=sys.stderr)
     try:
         line = None
         try:
             raise_if_interrupted()        # one that arrived while the tool was importing, and was swallowed
+            check_environment()
             code = int(main(argv) or 0)
         except InputError as exc:
             code, line = 2, f"{prog}: error: {exc}"
@@ -212,6 +249,7 @@ def run_cli(prog: str, main, argv=None) -> int:
                 print(line, file=sys.stderr)
         return code
     finally:
+        warnings.showwarning = shown
         _running -= 1
         _received = None
         _restore(previous)

@@ -144,12 +144,15 @@ class KernelInterface:
         -------
         dict
             ``reason`` (int; an index into STOP_REASONS), ``time_ms``, ``xtravel_mm``,
-            ``ytravel_mm``, ``steps`` and ``rows`` (int), ``hold_torque_end`` (dyne*cm), and
-            the raw fields by their names (``t_end_s``, ``x_start_cm`` ...). Rows that did not
-            run (NaN) give reason/steps -1 and NaN quantities.
+            ``ytravel_mm``, ``steps`` and ``rows`` (int), ``hold_torque_end`` (dyne*cm),
+            ``non_finite`` (bool: the run diverged), and the raw fields by their names
+            (``t_end_s``, ``x_start_cm`` ...). Rows that did not run (NaN) give reason/steps -1
+            and NaN quantities.
         """
         f = self._fields(self.module.OUT_FIELDS, outs)
-        return _physical(f)
+        out = _physical(f)
+        out["non_finite"] = out["reason"] == self.module.REASON_NON_FINITE
+        return out
 
     def decode_tunes(self, results: np.ndarray) -> dict[str, np.ndarray]:
         """Named results of tuner rows: every TUNE_FIELDS name, then the tuned run as :meth:`decode_runs`

@@ -10,15 +10,20 @@ model and turns them into the kernels' arguments. :func:`~beetleleg_gen.simulate
 :func:`~beetleleg_gen.batch.run_batch`, :func:`~beetleleg_gen.tune.tune` and the
 sweep all use it.
 
+With no step given (``step_ms=None``, the default) a run starts from its run
+mode's default step and refines it until its error estimate is within
+tolerance (:mod:`beetleleg_gen.convergence`); a given step is kept.
+
 Examples
 --------
 >>> s = RunSettings(step_ms=0.05, event_mode="grid_after")
->>> s.h_s, s.t_max_s
-(5e-05, 2.0)
 >>> from beetleleg_gen.kernels import get_model
 >>> r = s.resolve(get_model("three-link"))
->>> r.mode, r.t_f
-('locked', 10.0)
+>>> r.mode, r.t_f, r.h_s, r.auto
+('locked', 10.0, 5e-05, False)
+>>> r = RunSettings(frictionless=True).resolve(get_model("three-link"))
+>>> r.mode, r.h_s, r.auto
+('free', 5e-06, True)
 >>> RunSettings(step_ms=0)
 Traceback (most recent call last):
 ...
@@ -39,11 +44,16 @@ from beetleleg_gen.interface import KernelInterface
 if TYPE_CHECKING:  # pragma: no cover
     from beetleleg_gen.kernels import Model
 
-__all__ = ["RunSettings", "ResolvedSettings", "settings_from", "DEFAULT_STEP_MS", "DEFAULT_T_MAX_MS", "MAX_STEP_MS",
-           "EVENT_MODES", "check_finite"]
+__all__ = ["RunSettings", "ResolvedSettings", "settings_from", "DEFAULT_STEP_MS", "RELEASED_STEP_MS",
+           "DEFAULT_T_MAX_MS", "MAX_STEP_MS", "EVENT_MODES", "check_finite", "start_step_ms"]
 
-#: default fixed RK4 step (ms)
+#: the RK4 step a run starts from when none is given (ms): converged (convergence.TOL_*) for every
+#: thesis position and torque of the two-link and the locked three-link model (t_f <= 100)
 DEFAULT_STEP_MS = 0.1
+#: ... and when a friction joint is released (``frictionless``): its near-massless link whips round
+#: the body within milliseconds; 0.1 ms is off by up to 80 ms and 9 mm there, 0.005 ms converged at
+#: every thesis position and T2 = 1000..2000 (measured with step doubling against 0.001 ms)
+RELEASED_STEP_MS = 0.005
 #: a run that has not stopped by then ends with stop_reason "max_time" (ms)
 DEFAULT_T_MAX_MS = 2000.0
 #: the largest RK4 step accepted (ms)
@@ -78,6 +88,11 @@ def check_finite(name: str, value, *, positive: bool = False, nonnegative: bool 
     return x
 
 
+def start_step_ms(model: "Model", mode: str) -> float:
+    """The step (ms) a run of ``model`` in run mode ``mode`` starts from when none is given."""
+    return RELEASED_STEP_MS if (mode == "free" and model.friction_joint >= 0) else DEFAULT_STEP_MS
+
+
 def _pairs(name: str, mapping) -> tuple:
     """A mapping given by a user as a sorted tuple of items (hashable, order-free)."""
     if mapping is None:
@@ -98,8 +113,9 @@ class RunSettings:
 
     Attributes
     ----------
-    step_ms : float
-        Fixed RK4 step, in (0, :data:`MAX_STEP_MS`] ms.
+    step_ms : float, optional
+        Fixed RK4 step, in (0, :data:`MAX_STEP_MS`] ms. None (default): the run mode's start step
+        (:func:`start_step_ms`), refined until the run converges.
     t_max_ms : float
         A run not stopped by then ends with stop reason ``max_time``, ms.
     event_mode : str
@@ -116,9 +132,13 @@ class RunSettings:
         Let the friction joint turn freely instead (no friction, no slip stop).
     threads : int, optional
         Threads for batch and tuning kernels (None: all numba may use).
+    check : bool
+        Estimate each run's error by step doubling (one more run at twice the step) and mark it
+        ``converged`` or not (default; located stops only). Off, results carry no estimate (and do
+        not refine).
     """
 
-    step_ms: float = DEFAULT_STEP_MS
+    step_ms: float | None = None
     t_max_ms: float = DEFAULT_T_MAX_MS
     event_mode: str = "located"
     limits_deg: tuple = field(default=())
@@ -126,13 +146,26 @@ class RunSettings:
     friction: float | None = None
     frictionless: bool = False
     threads: int | None = None
+    check: bool = True
 
     def __post_init__(self):
-        h = check_finite("step_ms", self.step_ms, positive=True)
-        if h > MAX_STEP_MS:
-            raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
-        object.__setattr__(self, "step_ms", h)
-        object.__setattr__(self, "t_max_ms", check_finite("t_max_ms", self.t_max_ms, positive=True))
+        from beetleleg_gen.convergence import MAX_STEPS
+
+        t_max = check_finite("t_max_ms", self.t_max_ms, positive=True)
+        object.__setattr__(self, "t_max_ms", t_max)
+        if self.step_ms is not None:
+            h = check_finite("step_ms", self.step_ms, positive=True)
+            if h > MAX_STEP_MS:
+                raise InputError(f"step_ms = {h:g} is too large: allowed (0, {MAX_STEP_MS:g}] ms")
+            if not t_max / h <= MAX_STEPS or not h / 1000.0 > 0.0:
+                raise InputError(f"step_ms = {h:g} with t_max_ms = {t_max:g} needs {t_max / h:.3g} steps; at most "
+                                 f"{MAX_STEPS:,} allowed: give a larger step or a shorter t_max_ms")
+            object.__setattr__(self, "step_ms", h)
+        elif not t_max / RELEASED_STEP_MS <= MAX_STEPS:
+            raise InputError(f"t_max_ms = {t_max:g} is too long: at most {MAX_STEPS * RELEASED_STEP_MS:g} ms "
+                             f"({MAX_STEPS:,} steps of {RELEASED_STEP_MS:g} ms)")
+        if not isinstance(self.check, (bool, np.bool_)):
+            raise InputError(f"check = {self.check!r} must be True or False")
         if self.event_mode not in EVENT_MODES:
             raise InputError(f"event mode {self.event_mode!r}; allowed: {', '.join(EVENT_MODES)}")
         object.__setattr__(self, "limits_deg", _pairs("limits_deg", self.limits_deg or None))
@@ -153,11 +186,6 @@ class RunSettings:
                 raise InputError(f"threads = {t!r} is not allowed: give an integer in [1, {top}]")
 
     # -- derived -------------------------------------------------------------------------------
-    @property
-    def h_s(self) -> float:
-        """The RK4 step, s."""
-        return self.step_ms / 1000.0
-
     @property
     def t_max_s(self) -> float:
         """The give-up time, s."""
@@ -185,10 +213,13 @@ class RunSettings:
         t_f = (model.friction_default if self.friction is None else self.friction) if mode == "locked" \
             else math.inf
         ifc = KernelInterface.of(model.module)
+        step = start_step_ms(model, mode) if self.step_ms is None else self.step_ms
+        located = self.event_mode == "located"
         return ResolvedSettings(
             settings=self, model=model.name, mode=mode, mode_code=ifc.mode_code(mode),
             params=model.params(dict(self.params)),
-            kernel_settings=ifc.settings_array(self.event_mode, dict(self.limits_deg)), t_f=t_f)
+            kernel_settings=ifc.settings_array(self.event_mode, dict(self.limits_deg)), t_f=t_f,
+            h_s=step / 1000.0, auto=self.step_ms is None and located, check=self.check and located)
 
 
 def settings_from(settings: RunSettings | None, **given) -> RunSettings:
@@ -237,6 +268,14 @@ class ResolvedSettings:
         The kernels' settings array (limits rad, minimum height cm, event mode).
     t_f : float
         Friction torque of a single run (dyne*cm); ``inf`` when no joint is held by friction.
+    h_s : float
+        The (starting) RK4 step, s.
+    auto : bool
+        True when no step was given: runs refine their step until converged.
+    check : bool
+        Whether runs estimate their error. The grid event modes end a run on the step grid by
+        definition (they emulate a program that checked its constraints after each step): they
+        are neither checked nor refined.
     """
 
     settings: RunSettings
@@ -246,6 +285,9 @@ class ResolvedSettings:
     params: np.ndarray
     kernel_settings: np.ndarray
     t_f: float
+    h_s: float
+    auto: bool
+    check: bool
 
     @property
     def locked(self) -> bool:

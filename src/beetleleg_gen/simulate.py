@@ -32,9 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from beetleleg_gen.cli import ArgumentParser, output_file, run_cli
+from beetleleg_gen.convergence import ERROR_FIELDS, refine, warn_not_converged
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
-from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RunSettings, settings_from  # noqa: F401
+from beetleleg_gen.settings import (DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RELEASED_STEP_MS,  # noqa: F401
+                                    RunSettings, settings_from)
 
 __all__ = ["RunResult", "simulate", "main", "write_trajectory_csv"]
 
@@ -53,6 +55,12 @@ class RunResult:
         Which constraint stopped the run (``theta2_max``, ``joint3_slip``, ...).
     final_state : tuple of float
         Joint angles (rad) and rates (rad/s) at the stop.
+    step_ms : float
+        The RK4 step of the reported run, ms (refined when no step was given).
+    converged : bool or None
+        Whether the step-doubling error estimate is within tolerance (None: not checked).
+    err_time_ms, err_xtravel_mm, err_ytravel_mm : float
+        That estimate, ms and mm (:mod:`beetleleg_gen.convergence`).
     trajectory : numpy.ndarray or None
         Rows of ``trajectory_columns`` when asked for.
     """
@@ -75,22 +83,33 @@ class RunResult:
     final_state: tuple[float, ...]
     final_body_velocity_cm_s: tuple[float, float]
     hold_torque_end: float | None
+    converged: bool | None = None
+    err_time_ms: float = math.nan
+    err_xtravel_mm: float = math.nan
+    err_ytravel_mm: float = math.nan
     trajectory: np.ndarray | None = None
     trajectory_columns: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
-        """JSON-ready fields (no trajectory)."""
+        """JSON-ready fields (no trajectory): NaN as None (JSON null), infinities as ``"inf"``/``"-inf"``."""
         d = asdict(self)
         d.pop("trajectory")
         d.pop("trajectory_columns")
-        for k, v in d.items():
-            if isinstance(v, float) and not math.isfinite(v):
-                d[k] = str(v)
-        return d
+        return _json_ready(d)
+
+
+def _json_ready(v):
+    if isinstance(v, dict):
+        return {k: _json_ready(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_ready(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    return v
 
 
 def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
-             *, frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS,
+             *, frictionless: bool = False, step_ms: float | None = None,
              t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
              params: dict | None = None, event_mode: str = "located",
              limits_deg: dict | None = None, settings: RunSettings | None = None) -> RunResult:
@@ -109,8 +128,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         never slips). Default: the spec's (10 for the three-link model).
     frictionless : bool
         Let that joint turn freely instead (no friction, no stop on slip).
-    step_ms : float
-        Fixed RK4 step, ms.
+    step_ms : float, optional
+        Fixed RK4 step, ms. None (default): the run mode's start step, halved until the run
+        converges (:mod:`beetleleg_gen.convergence`).
     t_max_ms : float
         Give up after this long (stop reason ``max_time``), ms.
     trajectory : bool
@@ -124,7 +144,8 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         Joint limit overrides, degrees: ``{"theta2": (40, 150)}`` (see
         :meth:`~beetleleg_gen.kernels.Model.stop_settings`).
     settings : RunSettings, optional
-        All of ``friction`` ... ``limits_deg`` at once (then give none of them separately).
+        All of ``frictionless`` ... ``limits_deg`` at once (then give none of them separately;
+        ``friction``, this run's t_f, may still be given).
 
     Returns
     -------
@@ -136,38 +157,50 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         Bad input: out-of-reach position, NaN, a non-positive step, ...
     """
     m = model if isinstance(model, Model) else get_model(model)
-    rs = settings_from(settings, friction=friction, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms,
-                   params=params, event_mode=event_mode, limits_deg=limits_deg).resolve(m)
+    s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
+                      event_mode=event_mode, limits_deg=limits_deg)
+    rs = (s if friction is None else s.replace(friction=friction)).resolve(m)
     ifc = m.interface
     tau = m.torques(torque)
     y0 = m.initial_state(x_mm, y_mm, rs.params, rs.kernel_settings)
     s = rs.settings
-    y_end = np.empty(2 * m.n)
-    out = ifc.out_buffer()
+    kernel = m.kernel("run")
 
-    def run(traj):
-        m.kernel("run")(rs.mode_code, y0, rs.params, tau, rs.t_f, rs.kernel_settings, s.h_s, s.t_max_s, traj,
-                        y_end, out)
-        return ifc.decode_runs(out)
+    def run(h_s, t_max_s, traj):
+        y_end = np.empty(2 * m.n)
+        out = ifc.out_buffer()
+        kernel(rs.mode_code, y0, rs.params, tau, rs.t_f, rs.kernel_settings, h_s, t_max_s, traj, y_end, out)
+        d = ifc.decode_runs(out)
+        d["y_end"] = y_end[None]
+        d["t_max_s"] = np.array([t_max_s])
+        return d
 
-    r = run(ifc.trajectory_buffer(0))
+    r = refine(lambda idx, h_s, t_max_s: run(h_s, t_max_s, ifc.trajectory_buffer(0)), 1, rs.h_s, s.t_max_s,
+               auto=rs.auto, check=rs.check)
+    h_s, t_max_s = float(r["step_ms"][0]) / 1e3, float(r["t_max_s"][0])
     traj = None
     if trajectory:
         buf = ifc.trajectory_buffer(int(r["steps"][0]) + 2)
-        r = run(buf)
-        traj = buf[: int(r["rows"][0])].copy()
+        rows = int(run(h_s, t_max_s, buf)["rows"][0])
+        traj = buf[:rows].copy()
+    y_end = r["y_end"][0]
     v = m.kernel("body_velocity")(y_end, rs.params)
+    reason = m.stop_reasons[int(r["reason"][0])]
+    converged = r["converged"][0]
+    warn_not_converged(f"simulate {m.name} ({x_mm:g}, {y_mm:g}) mm, T2 = {float(np.max(tau)):g}", [converged],
+                       r["step_ms"])
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
         t_f=float(rs.t_f) if rs.locked else None, frictionless=bool(s.frictionless),
-        step_ms=float(s.step_ms), event_mode=s.event_mode, time_ms=float(r["time_ms"][0]),
+        step_ms=float(r["step_ms"][0]), event_mode=s.event_mode, time_ms=float(r["time_ms"][0]),
         xtravel_mm=float(r["xtravel_mm"][0]), ytravel_mm=float(r["ytravel_mm"][0]),
-        stop_reason=m.stop_reasons[int(r["reason"][0])], steps=int(r["steps"][0]),
+        stop_reason=reason, steps=int(r["steps"][0]),
         initial_angles_deg=tuple(math.degrees(a) for a in y0[: m.n]),
         final_angles_deg=tuple(math.degrees(a) for a in y_end[: m.n]),
         final_state=tuple(float(v_) for v_ in y_end),
         final_body_velocity_cm_s=(float(v[0]), float(v[1])),
         hold_torque_end=float(r["hold_torque_end"][0]) if rs.locked else None,
+        converged=converged, **{f: float(r[f][0]) for f in ERROR_FIELDS},
         trajectory=traj, trajectory_columns=tuple(m.module.TRAJ_COLUMNS) if trajectory else (),
     )
 
@@ -235,7 +268,9 @@ def build_parser() -> ArgumentParser:
                     help="friction torque t_f at joint 3, dyne*cm ('inf': never slips; default 10)")
     ap.add_argument("--frictionless", action="store_true",
                     help="let joint 3 turn freely (no friction, no slip stop)")
-    ap.add_argument("--step-ms", type=float, default=DEFAULT_STEP_MS, help="RK4 step, ms (default 0.1)")
+    ap.add_argument("--step-ms", type=float, default=None,
+                    help=f"fixed RK4 step, ms (default: start at {DEFAULT_STEP_MS:g} ms, {RELEASED_STEP_MS:g} ms "
+                         "frictionless, and halve until the run converges)")
     ap.add_argument("--event", default="located", choices=("located", "grid_before", "grid_after"),
                     help="where a run ends: located inside the last step (default), or on the grid "
                          "point before / after the constraint is crossed")
@@ -266,7 +301,7 @@ def main(argv=None) -> int:
     if args.trajectory:
         write_trajectory_csv(r, args.trajectory)
     if args.json:
-        print(json.dumps(r.to_dict(), sort_keys=True))
+        print(json.dumps(r.to_dict(), sort_keys=True, allow_nan=False))
     else:
         tf = "" if r.t_f is None else f", t_f = {r.t_f:g}"
         print(f"{r.model} from ({r.x_mm:g}, {r.y_mm:g}) mm, T2 = {r.T2:g} dyne*cm{tf}, h = {r.step_ms:g} ms")
@@ -276,8 +311,15 @@ def main(argv=None) -> int:
         print(f"  ytravel         {r.ytravel_mm:.4f} mm")
         print("  angles (deg)    " + ", ".join(f"{a:.2f}" for a in r.initial_angles_deg)
               + " -> " + ", ".join(f"{a:.2f}" for a in r.final_angles_deg))
+        if r.converged is not None:
+            print(f"  converged       {'yes' if r.converged else 'NO'} (step-doubling error {r.err_time_ms:.2g} ms, "
+                  f"{r.err_xtravel_mm:.2g} / {r.err_ytravel_mm:.2g} mm)")
         if args.trajectory:
             print(f"  trajectory      {args.trajectory} ({len(r.trajectory)} rows)")
+    if r.stop_reason == "non_finite":
+        print(f"python -m beetleleg_gen.simulate: the run diverged: its state stopped being finite at "
+              f"{r.time_ms:g} ms (exit 1)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -52,10 +52,11 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from beetleleg_gen.batch import broadcast_cases, chunked, initial_states, reason_labels, threads_of
+from beetleleg_gen.batch import batch_runner, broadcast_cases, initial_states, reason_labels, threads_of, timed_chunks
+from beetleleg_gen.convergence import ERROR_FIELDS, MAX_HALVINGS, MAX_STEPS, error_estimate, warn_not_converged
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model
-from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RunSettings, settings_from
+from beetleleg_gen.settings import DEFAULT_T_MAX_MS, RunSettings, settings_from
 from beetleleg_gen.solvers.layout import SOLVED, TUNE_STATUS
 
 __all__ = ["TuneSettings", "TuneResult", "TUNE_STATUS", "tune", "SOLVED"]
@@ -132,12 +133,17 @@ class TuneResult:
     runs, iterations, scan_reason_changes : numpy.ndarray of int
         Runs made, refinement steps, and how often the stop reason changed
         between neighbouring grid points while scanning.
+    step_ms : numpy.ndarray
+        The RK4 step each position was tuned with, ms (refined when no step was given).
+    converged, err_time_ms, err_xtravel_mm, err_ytravel_mm
+        The tuned run's step-doubling error estimate (:mod:`beetleleg_gen.convergence`; None /
+        NaN where there is no T2).
     """
 
     model: str
     mode: str
     settings: TuneSettings
-    step_ms: float
+    step_ms: np.ndarray
     x_mm: np.ndarray
     y_mm: np.ndarray
     t_f: np.ndarray
@@ -165,7 +171,7 @@ def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
 
 
 def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | None = None,
-         frictionless: bool = False, step_ms: float = DEFAULT_STEP_MS, t_max_ms: float = DEFAULT_T_MAX_MS,
+         frictionless: bool = False, step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
          params: dict | None = None, progress=None, run_settings: RunSettings | None = None) -> TuneResult:
     """Tune T2 for ytravel = 0 at each body position, in parallel over positions.
 
@@ -179,9 +185,11 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     settings : TuneSettings, optional
         Grid and tolerances.
     frictionless, step_ms, t_max_ms, params
-        As for :func:`~beetleleg_gen.simulate.simulate`.
+        As for :func:`~beetleleg_gen.simulate.simulate`. Each position is tuned with one
+        fixed step; the tuned run's error is estimated by step doubling, and with no step
+        given a position whose tuned run is not converged is tuned again at half the step.
     progress : callable, optional
-        ``progress(done, total)`` after each chunk of positions.
+        ``progress(done, total)`` after each chunk of positions (first pass).
     run_settings : RunSettings, optional
         How each run integrates and stops (instead of ``frictionless`` ... ``params``).
 
@@ -191,7 +199,6 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     """
     m = model if isinstance(model, Model) else get_model(model)
     mod = m.module
-    ifc = m.interface
     s = settings or TuneSettings()
     rset = settings_from(run_settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params)
     rs = rset.resolve(m)
@@ -199,27 +206,14 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     n = len(xs)
     y0s, start = initial_states(m, xs, ys, dict(rset.params), rs.kernel_settings)
     idx = np.array([i for i, st in enumerate(start) if st == "ok"], dtype=np.int64)
-    res = ifc.tune_buffer(len(idx))
-    y_ends = np.full((len(idx), mod.N_STATE), np.nan)
     y0 = np.ascontiguousarray(y0s[idx])
     ps = np.tile(rs.params, (len(idx), 1))
     tf_run = np.ascontiguousarray(tfs[idx])
-    grid = s.grid()
-    kernel = m.kernel("tune")
-    old_chunk = numba.get_parallel_chunksize()
-    numba.set_parallel_chunksize(1)  # positions differ in cost: hand them out one by one
-    try:
-        with threads_of(rset):
-            for sl in chunked(len(idx), progress, 16):
-                kernel(rs.mode_code, y0[sl], ps[sl], tf_run[sl], rs.kernel_settings, rset.h_s, rset.t_max_s, grid,
-                       float(s.tol_mm), float(s.tol_T2), int(s.maxiter), y_ends[sl], res[sl])
-                if progress is not None:
-                    progress(sl.stop, len(idx))
-    finally:
-        numba.set_parallel_chunksize(old_chunk)
-    full = ifc.tune_buffer(n)
+    with threads_of(rset):
+        res, y_ends, check = _tune_converged(m, rs, s, y0, ps, tf_run, progress)
+    full = m.interface.tune_buffer(n)
     full[idx] = res
-    col = ifc.decode_tunes(full)
+    col = m.interface.decode_tunes(full)
     status = list(start)
     for i in idx:
         status[i] = TUNE_STATUS[int(col["status"][i])]
@@ -227,6 +221,11 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
 
     def ints(a):
         return np.where(np.isfinite(a), a, -1).astype(np.int64)
+
+    def spread(values, fill=np.nan, dtype=float):
+        out = np.full(n, fill, dtype=dtype)
+        out[idx] = values
+        return out
 
     fields = {
         "T2": np.where(solved, col["T2"], np.nan),
@@ -243,12 +242,92 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
         "runs": ints(col["runs"]), "iterations": ints(col["iterations"]),
         "scan_reason_changes": ints(col["scan_reason_changes"]),
         "steps": col["steps"],
+        "converged": spread(check["converged"], None, object),
+        **{f: spread(check[f]) for f in ERROR_FIELDS},
     }
     for k in ("time_ms", "xtravel_mm", "ytravel_mm"):
         fields[k] = np.where(solved, fields[k], np.nan)
     y_end = np.full((n, mod.N_STATE), np.nan)
     y_end[idx] = y_ends
     fields["y_end"] = y_end
-    return TuneResult(model=m.name, mode=rs.mode, settings=s, step_ms=float(rset.step_ms), x_mm=xs.copy(),
+    step = spread(check["step_ms"])
+    warn_not_converged(f"tune {m.name}", fields["converged"], step)
+    return TuneResult(model=m.name, mode=rs.mode, settings=s, step_ms=step, x_mm=xs.copy(),
                       y_mm=ys.copy(), t_f=tfs if rs.locked else np.full(n, np.nan), status=tuple(status),
                       fields=fields)
+
+
+def _tune_converged(m: Model, rs, s: TuneSettings, y0, ps, t_fs, progress):
+    """Tune every position at the settings' step; estimate each tuned run's error at twice the step and,
+    with no step given, tune again at half the step where it is not converged.
+
+    Returns the TUNE_FIELDS rows, the final states and the check: ``step_ms``, ``converged`` (object:
+    None where there is no T2) and the :data:`~beetleleg_gen.convergence.ERROR_FIELDS`.
+    """
+    n = len(y0)
+    ifc = m.interface
+    res, y_ends = _tune_at(m, rs, s, y0, ps, t_fs, rs.h_s, progress)
+    check = {"step_ms": np.full(n, rs.h_s * 1e3), "converged": np.full(n, None, dtype=object),
+             **{f: np.full(n, np.nan) for f in ERROR_FIELDS}}
+    if not rs.check or n == 0:
+        return res, y_ends, check
+    t_max_s = rs.settings.t_max_s
+
+    def estimate(rows, h_s, coarse_h_s):
+        """Error of the tuned runs of ``rows`` (at ``h_s``) against the same T2 at ``coarse_h_s``."""
+        tuned = ifc.decode_tunes(res[rows])
+        coarse = _runs_at(m, rs, y0[rows], ps[rows], t_fs[rows], tuned["T2"], coarse_h_s, t_max_s)
+        est = error_estimate(tuned, coarse)
+        for f in ERROR_FIELDS:
+            check[f][rows] = est[f]
+        check["converged"][rows] = [bool(c) for c in est["converged"]]
+        check["step_ms"][rows] = h_s * 1e3
+
+    solved = np.flatnonzero(np.isin(ifc.decode_tunes(res)["status"], [TUNE_STATUS.index(x) for x in SOLVED]))
+    estimate(solved, rs.h_s, 2.0 * rs.h_s)
+    h = rs.h_s
+    for _ in range(MAX_HALVINGS if rs.auto else 0):
+        steps = ifc.decode_tunes(res)["steps"]
+        pending = np.array([i for i in solved if check["converged"][i] is False and 2 * max(steps[i], 1) <= MAX_STEPS],
+                           dtype=np.int64)
+        if not len(pending):
+            break
+        h *= 0.5
+        r2, ye2 = _tune_at(m, rs, s, y0[pending], ps[pending], t_fs[pending], h, None)
+        res[pending], y_ends[pending] = r2, ye2
+        solved_now = np.isin(ifc.decode_tunes(r2)["status"], [TUNE_STATUS.index(x) for x in SOLVED])
+        check["converged"][pending[~solved_now]] = None
+        for f in ERROR_FIELDS:
+            check[f][pending[~solved_now]] = np.nan
+        check["step_ms"][pending] = h * 1e3
+        solved = np.union1d(np.setdiff1d(solved, pending[~solved_now]), pending[solved_now])
+        estimate(pending[solved_now], h, 2.0 * h)
+    return res, y_ends, check
+
+
+def _tune_at(m: Model, rs, s: TuneSettings, y0, ps, t_fs, h_s: float, progress):
+    """The tune kernel on every row at step ``h_s`` (s): TUNE_FIELDS rows and final states."""
+    n = len(y0)
+    res = m.interface.tune_buffer(n)
+    y_ends = np.full((n, m.module.N_STATE), np.nan)
+    kernel = m.kernel("tune")
+    grid = s.grid()
+    old_chunk = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(1)  # positions differ in cost: hand them out one by one
+    try:
+        for sl in timed_chunks(n, first=4):
+            kernel(rs.mode_code, y0[sl], ps[sl], t_fs[sl], rs.kernel_settings, h_s, rs.settings.t_max_s, grid,
+                   float(s.tol_mm), float(s.tol_T2), int(s.maxiter), y_ends[sl], res[sl])
+            if progress is not None:
+                progress(sl.stop, n)
+    finally:
+        numba.set_parallel_chunksize(old_chunk)
+    return res, y_ends
+
+
+def _runs_at(m: Model, rs, y0, ps, t_fs, T2, h_s: float, t_max_s: float) -> dict:
+    """One run per row with its T2 on the driven joints at step ``h_s`` (s), decoded."""
+    taus = np.zeros((len(y0), m.n))
+    for j in m.driven:
+        taus[:, j] = T2
+    return batch_runner(m, rs, y0, ps, taus, t_fs)(np.arange(len(y0)), h_s, t_max_s)

@@ -78,7 +78,8 @@ def test_sign_change_by_a_jump_is_reported_as_jump_with_both_sides():
     lo, hi = float(r.T2_lo[0]), float(r.T2_hi[0])
     assert 0 < hi - lo <= 1e-12 * hi
     assert r.ytravel_lo_mm[0] < -0.1 and r.ytravel_hi_mm[0] > 0.1
-    below, above = simulate("three-link", 3.0, 5.6, lo), simulate("three-link", 3.0, 5.6, hi)
+    # at the tuner's step: with no step a run this close to the jump refines its own (it is not converged)
+    below, above = simulate("three-link", 3.0, 5.6, lo, step_ms=0.1), simulate("three-link", 3.0, 5.6, hi, step_ms=0.1)
     assert below.ytravel_mm == r.ytravel_lo_mm[0] and above.ytravel_mm == r.ytravel_hi_mm[0]
     assert below.hold_torque_end < 0 < above.hold_torque_end
 

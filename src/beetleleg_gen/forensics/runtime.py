@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from beetleleg_gen.settings import RunSettings
 from beetleleg_gen.batch import initial_states, run_batch
 from beetleleg_gen.kernels import check_finite, get_model
 from beetleleg_gen.simulate import simulate
@@ -122,9 +123,15 @@ def run_ends(model, x_mm, y_mm, T2, t_f, *, params: dict | None, step_ms: float,
     keywords are those of ``run_batch``.
     """
     n = _model(model).n
-    res = run_batch(model, x_mm, y_mm, T2, t_f if has_friction(model) else None, step_ms=step_ms, params=params,
-                    event_mode=event_mode, limits_deg=limits_deg)
+    res = run_batch(model, x_mm, y_mm, T2, t_f if has_friction(model) else None,
+                    settings=_emulating(step_ms, params, event_mode, limits_deg))
     return Ends(res.time_ms.copy(), res.xtravel_mm.copy(), res.ytravel_mm.copy(), res.y_end[:, :n].copy())
+
+
+def _emulating(step_ms, params, event_mode, limits_deg) -> RunSettings:
+    """Run settings of an emulated program: its own fixed step, no error estimate (the step is part of the
+    hypothesis, not an approximation to refine)."""
+    return RunSettings(step_ms=step_ms, params=params, event_mode=event_mode, limits_deg=limits_deg, check=False)
 
 
 def start_angles(model, x_mm, y_mm, params: dict | None) -> np.ndarray:
@@ -167,8 +174,8 @@ def run_trace(model, x_mm: float, y_mm: float, T2: float, t_f: float | None, *, 
     ``t_f`` is passed only to a model with a friction joint. The arrays are read-only (a trace may be cached).
     """
     m = _model(model)
-    r = simulate(m, x_mm, y_mm, T2, t_f if has_friction(m) else None, trajectory=True, step_ms=step_ms,
-                 params=params, event_mode=event_mode, limits_deg=limits_deg)
+    r = simulate(m, x_mm, y_mm, T2, t_f if has_friction(m) else None, trajectory=True,
+                 settings=_emulating(step_ms, params, event_mode, limits_deg))
     traj, cols = r.trajectory, r.trajectory_columns
     coords = m.module.COORDINATES
     states = traj[:, [cols.index(c) for c in coords] + [cols.index("d" + c) for c in coords]]
