@@ -1,4 +1,4 @@
-# beetleleg_gen -- make test | make sweep | make derive | make audit | make forensics | make bench
+# beetleleg_gen -- make test | make test-fast | make sweep | make derive | make audit | make forensics | make bench
 # Each target creates .venv and installs the project into it when missing.
 
 PYTHON ?= python3
@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
 
-.PHONY: all test sweep derive derive-check audit forensics bench clean
+.PHONY: all test test-fast sweep derive derive-check audit forensics bench clean
 
 all: test
 
@@ -20,6 +20,10 @@ $(STAMP): pyproject.toml
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# the tests not marked slow (under a minute): what to run while working
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
 
 derive: $(STAMP)
 	$(PY) -m beetleleg_gen.derive

@@ -24,6 +24,7 @@ def test_checked_in_generated_files_are_not_stale(rendered):
         assert on_disk[name] == text, f"generated/{name} is stale: run `make derive`"
 
 
+@pytest.mark.slow
 def test_generation_is_identical_under_another_hash_seed():
     for seed in ("0", "12345"):
         r = run_cli("-m", "beetleleg_gen.derive", "--check", env={"PYTHONHASHSEED": seed})

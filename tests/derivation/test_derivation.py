@@ -50,6 +50,7 @@ def test_equations_are_the_lagrangian_residual(eoms, model):
     assert all(sp.expand(a - b) == 0 for a, b in zip(eom.lagrange_residual(), lhs))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["two-link", "three-link"])
 def test_relative_angle_speed_formula_equals_vx2_plus_vy2(eoms, model):
     ch = eoms[model].chain

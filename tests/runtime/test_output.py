@@ -71,8 +71,10 @@ def test_non_regular_files_and_bad_paths_are_refused_and_left_alone(tmp_path):
 
 
 def test_a_folder_that_cannot_be_written_is_one_line_and_leaves_nothing(tmp_path):
-    with pytest.raises(InputError, match=r"^cannot write trajectory '/proc/beetleleg\.csv': ") as exc:
-        write_file("/proc/beetleleg.csv", "x", what="trajectory")
+    plain = tmp_path / "plain"                   # as any user on any system: the parent is a regular file
+    plain.write_text("x")
+    with pytest.raises(InputError, match=r"^trajectory '.*plain/t\.csv' cannot be written: ") as exc:
+        write_file(plain / "t.csv", "x", what="trajectory")
     assert "\n" not in str(exc.value)
     assert file_target(tmp_path / "t.csv") == tmp_path / "t.csv"
 

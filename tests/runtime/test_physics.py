@@ -107,3 +107,22 @@ def test_run_agrees_with_scipy_dop853_at_tight_tolerance(model, x, y, T2, tf):
     assert ours.stop_reason == reason
     assert abs(ours.time_ms - t) < 1e-6
     assert abs(ours.xtravel_mm - xt) < 1e-6 and abs(ours.ytravel_mm - yt) < 1e-6
+
+
+@pytest.mark.parametrize("model,x,y,T2,tf,kw", [
+    ("three-link", 6, 8, 1400, None, {"frictionless": True}),
+    ("three-link", 8, 18, 1500, None, {"frictionless": True}),
+    ("three-link", 6, 8, 1e6, math.inf, {}),
+    ("two-link", 6, 8, 1e10, None, {}),
+], ids=["frictionless", "frictionless 8,18", "never slips, T2 1e6", "two-link T2 1e10"])
+def test_the_default_run_agrees_with_scipy_dop853_where_the_motion_is_hard(model, x, y, T2, tf, kw):
+    """The runs h = 0.1 ms got wrong (the released joint, huge torques): converged, and within the
+    convergence tolerances of an independent tight DOP853 solution."""
+    from beetleleg_gen.convergence import TOL_TIME_MS, TOL_TRAVEL_MM
+
+    ours = simulate(model, x, y, T2, tf, **kw)
+    mode = "free" if kw.get("frictionless") or model == "two-link" else "locked"
+    t, xt, yt, reason = _scipy_run(model, mode, x, y, T2, tf if tf is not None else math.inf)
+    assert ours.converged is True and ours.stop_reason == reason
+    assert abs(ours.time_ms - t) <= TOL_TIME_MS
+    assert abs(ours.xtravel_mm - xt) <= TOL_TRAVEL_MM and abs(ours.ytravel_mm - yt) <= TOL_TRAVEL_MM

@@ -24,11 +24,16 @@ def test_three_link_from_6_8_with_T2_1400_stops_on_joint3_slip():
     assert r.final_state[2] == pytest.approx(r.final_state[2]) and r.final_state[5] == 0.0   # joint 3 never moved
 
 
-@pytest.mark.parametrize("model,xy,T2,tf", [("two-link", (6, 8), 1450, None), ("three-link", (6, 8), 1400, 10),
-                                            ("two-link", (14, 12), 1100, None), ("three-link", (10, 10), 1300, 10)])
-def test_results_at_h_0p1_and_0p01_ms_agree(model, xy, T2, tf):
-    a = simulate(model, *xy, T2, tf, step_ms=0.1)
-    b = simulate(model, *xy, T2, tf, step_ms=0.01)
+@pytest.mark.parametrize("model,xy,T2,tf,kw", [
+    ("two-link", (6, 8), 1450, None, {}), ("three-link", (6, 8), 1400, 10, {}),
+    ("two-link", (14, 12), 1100, None, {}), ("three-link", (10, 10), 1300, 10, {}),
+    ("three-link", (6, 8), 1400, None, {"frictionless": True}), ("three-link", (8, 18), 1500, None, {"frictionless": True}),
+    ("three-link", (6, 8), 5000, math.inf, {}), ("two-link", (6, 8), 1e6, None, {}),
+], ids=["two-link", "three-link", "two-link 14,12", "three-link 10,10", "frictionless", "frictionless 8,18",
+        "never slips, T2 5000", "two-link T2 1e6"])
+def test_the_default_step_agrees_with_a_ten_times_finer_one(model, xy, T2, tf, kw):
+    a = simulate(model, *xy, T2, tf, **kw)
+    b = simulate(model, *xy, T2, tf, step_ms=a.step_ms / 10, **kw)
     assert a.stop_reason == b.stop_reason
     assert abs(a.time_ms - b.time_ms) < 0.01
     assert abs(a.xtravel_mm - b.xtravel_mm) < 0.001
@@ -46,9 +51,12 @@ def test_infinite_friction_never_slips():
 
 
 def test_body_height_constraint_stops_a_collapsing_leg():
-    r = simulate("two-link", 6, 8, 0.0)
-    assert r.stop_reason in ("body_height", "theta2_min", "theta1_max", "theta1_min")
-    assert r.ytravel_mm < 0
+    # (14, 8) mm with no knee torque: the leg folds and the body reaches the ground (y = 0) first
+    r = simulate("two-link", 14, 8, 0.0)
+    assert r.stop_reason == "body_height"
+    assert r.ytravel_mm == pytest.approx(-8.0, abs=1e-9)          # located on the ground, not a grid point
+    r = simulate("two-link", 6, 8, 0.0)                            # from (6, 8) the knee limit comes first
+    assert r.stop_reason == "theta2_min" and r.ytravel_mm < 0
 
 
 def test_trajectory_rows_cover_the_run_and_end_at_the_stop():

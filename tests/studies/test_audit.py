@@ -38,6 +38,7 @@ def items():
     return load_printed()
 
 
+@pytest.mark.slow
 def test_every_item_has_a_verdict(result, items):
     assert set(result["items"]) == {i.id for i in items}
     for r in result["items"].values():
@@ -46,6 +47,7 @@ def test_every_item_has_a_verdict(result, items):
             assert r["reason"], r["id"]
 
 
+@pytest.mark.slow
 def test_author_errors_are_flagged(result, items):
     for it in items:
         r = result["items"][it.id]
@@ -56,6 +58,7 @@ def test_author_errors_are_flagged(result, items):
             assert r["verdict"] in ERRORS, (it.id, r["verdict"], r["reason"])
 
 
+@pytest.mark.slow
 def test_correct_items_pass(result, items):
     for it in items:
         r = result["items"][it.id]
@@ -63,6 +66,7 @@ def test_correct_items_pass(result, items):
             assert r["verdict"] == "correct", (it.id, r["verdict"], r["printed_only"], r["derived_only"])
 
 
+@pytest.mark.slow
 def test_assumption_items(result, items):
     exp = [i.id for i in items if i.expected_verdict == "assumption"]
     assert len(exp) == 4
@@ -72,12 +76,14 @@ def test_assumption_items(result, items):
     assert any("m1 K: end" in p for p in a1["placement"])
 
 
+@pytest.mark.slow
 def test_ocr_and_undecidable_are_not_author_errors(result, items):
     for it in items:
         if it.expected_verdict in ("ocr", "undecidable"):
             assert result["items"][it.id]["verdict"] not in ERRORS, it.id
 
 
+@pytest.mark.slow
 def test_no_unexplained_disagreement(result):
     assert set(result["disagreements"]) == set(KNOWN_DISAGREEMENTS)
 
@@ -99,16 +105,19 @@ def test_corrupted_equation_is_caught(items):
     assert audit_items([bad] + deps)["5.11:T1"]["verdict"] == "slip"
 
 
+@pytest.mark.slow
 def test_mass_placement_finding(result):
     three = result["placement"]["three-link"]
     assert three["all"] == ["m1 K: end, m1 P: centre, m2 K: centre, m2 P: centre"]
     assert result["placement"]["two-link"]["all"] == ["m1 K: end, m1 P: end, m2 K: end, m2 P: end"]
 
 
+@pytest.mark.slow
 def test_printed_coefficients_pass_the_structural_checks(result):
     assert result["structural"] and all(result["structural"].values())
 
 
+@pytest.mark.slow
 def test_json_round_trips_to_the_same_text(result):
     from beetleleg_gen.output import json_text
     text = json_text(result)
@@ -125,6 +134,7 @@ def test_cli_refuses_an_out_that_is_a_file_in_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "error" in err
 
 
+@pytest.mark.slow
 def test_markdown_has_a_section_per_item_and_the_placement_finding(result):
     md = render_markdown(result)
     assert "### `5.11:a1`" in md and "mass-placement" in md
@@ -137,6 +147,7 @@ def test_corrupted_initial_angle_is_caught(items):
     assert audit_items([bad])["A.1:th1"]["verdict"] != "correct"
 
 
+@pytest.mark.slow
 def test_propagation_is_named(result):
     v2 = result["items"]["A.5:v2"]
     assert v2["verdict"] == "propagates"

@@ -23,6 +23,9 @@ from beetleleg_gen.bench.config import ACCURACY_MM, BENCH_MODELS  # noqa: E402
 from beetleleg_gen.bench.contenders.c_harness import build_c  # noqa: E402
 from beetleleg_gen.bench.gate import accuracy_gate  # noqa: E402
 
+#: the bench runs every contender (seconds): left out of make test-fast
+pytestmark = pytest.mark.slow
+
 PER_MODEL_KEYS = ("c_steps_per_s", "numba_steps_per_s", "ratio_to_c", "numba_runs_per_s", "solve_ivp_runs_per_s",
                   "parallel_speedup")
 C_KEYS = ("c_steps_per_s", "ratio_to_c")

@@ -184,6 +184,7 @@ def test_forensics_does_not_change_the_default_models():
         assert [float(r.time_ms[0]).hex(), float(r.xtravel_mm[0]).hex(), float(r.ytravel_mm[0]).hex()] == ref
 
 
+@pytest.mark.slow
 # -- command line ---------------------------------------------------------------------------
 def test_cli_writes_deterministic_report(tmp_path, capsys):
     outs = []

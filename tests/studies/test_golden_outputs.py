@@ -17,6 +17,9 @@ import pytest
 
 from tests.helpers import ROOT
 
+#: the golden outputs run the whole thesis study, audit and forensic search: make test only
+pytestmark = pytest.mark.slow
+
 GOLDEN = ROOT / "tests" / "golden"
 UPDATE = os.environ.get("UPDATE_GOLDEN") == "1"
 

@@ -82,6 +82,7 @@ def test_quick_thesis_study_writes_report_figures_and_manifest(quick_study):
         assert hashlib.sha256((quick_study / name).read_bytes()).hexdigest() == info["sha256"]
 
 
+@pytest.mark.slow
 def test_same_inputs_give_the_same_bytes_whatever_the_thread_count(quick_study, tmp_path, restore_threads):
     again = tmp_path / "again"
     assert sweep.main(["--quick", "--out", str(again), "--threads", str(min(2, numba.config.NUMBA_NUM_THREADS))]) == 0
@@ -143,8 +144,9 @@ def test_unwritable_or_foreign_output_folder_is_refused_before_running(tmp_path,
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("keep me")
-    for target, needle in (("/proc/beetleleg/out", "cannot be written"), (str(foreign), "not an output of this tool"),
-                           (str(foreign / "notes.txt"), "not a folder")):
+    # a folder that cannot be made on any system, as any user: its parent is a regular file
+    for target, needle in ((str(foreign / "notes.txt" / "out"), "cannot be written"),
+                           (str(foreign), "not an output of this tool"), (str(foreign / "notes.txt"), "not a folder")):
         code = run_in_process(sweep.PROG, sweep.main, ["--quick", "--out", target])
         err = capsys.readouterr().err
         assert code == 2 and needle in err and err.count("\n") == 1
