@@ -226,7 +226,9 @@ def run_cli(prog: str, main, argv=None) -> int:
     global _received, _running
     previous = _install()
     _running += 1
-    shown = warnings.showwarning
+    caught = warnings.catch_warnings()
+    caught.__enter__()
+    warnings.simplefilter("always", UserWarning)      # every run's warning, even one said before
     warnings.showwarning = lambda message, category, *a, **k: print(f"{prog}: warning: {message}",
                                                                      file=sys.stderr)
     try:
@@ -249,7 +251,7 @@ def run_cli(prog: str, main, argv=None) -> int:
                 print(line, file=sys.stderr)
         return code
     finally:
-        warnings.showwarning = shown
+        caught.__exit__(None, None, None)
         _running -= 1
         _received = None
         _restore(previous)

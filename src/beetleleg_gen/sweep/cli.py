@@ -12,7 +12,7 @@ Examples
 >>> args = build_parser().parse_args(["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--tune"])
 >>> run_settings, tune_settings = _settings_of(args)
 >>> run_settings.step_ms, tune_settings.tol_mm
-(0.1, 0.001)
+(None, 0.001)
 >>> _custom_grid(args, ["two-link"]).describe(["two-link"])
 '1 positions x 1 model(s), tuned'
 """
@@ -29,7 +29,7 @@ from beetleleg_gen.cli import ArgumentParser
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import check_finite, get_model, model_names
 from beetleleg_gen.output import OutputFolder
-from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RunSettings
+from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_STEP_MS, RunSettings
 from beetleleg_gen.sweep.custom import CustomGrid, custom_sweep
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.thesis import thesis_study
@@ -105,7 +105,9 @@ def build_parser() -> ArgumentParser:
     t.add_argument("--tune-step", type=float, default=TuneSettings.T2_step, metavar="DYNE_CM",
                    help=f"spacing of that scan (default {TuneSettings.T2_step:g})")
     n = ap.add_argument_group("integration")
-    n.add_argument("--step-ms", type=float, default=DEFAULT_STEP_MS, help="fixed RK4 step, ms (default %(default)s)")
+    n.add_argument("--step-ms", type=float, default=None,
+                   help=f"fixed RK4 step, ms (default: start at {DEFAULT_STEP_MS:g} ms, {RELEASED_STEP_MS:g} ms "
+                        "frictionless, and halve each run's step until it converges)")
     n.add_argument("--t-max-ms", type=float, default=DEFAULT_T_MAX_MS,
                    help="a run not stopped by then ends as max_time, ms (default %(default)s)")
     o = ap.add_argument_group("output")

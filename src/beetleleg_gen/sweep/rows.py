@@ -21,14 +21,17 @@ import math
 
 from beetleleg_gen.tune import SOLVED
 
-__all__ = ["run_rows", "tuned_rows", "tune_runs", "RUN_COLUMNS", "THESIS_COLUMNS", "TUNED_COLUMNS",
+__all__ = ["run_rows", "tuned_rows", "tune_runs", "ACCURACY_COLUMNS", "RUN_COLUMNS", "THESIS_COLUMNS", "TUNED_COLUMNS",
            "BRACKET_COLUMNS", "CURVE_COLUMNS"]
 
 #: the columns every row starts with, a run's or a tuned position's
 _CASE_COLUMNS = ["table", "set", "model", "x_mm", "y_mm", "T2", "t_f", "time_ms", "xtravel_mm", "ytravel_mm",
                  "stop_reason"]
+#: each result's accuracy: the RK4 step of the reported run (ms), whether its step-doubling error
+#: estimate is within tolerance, and that estimate (ms, mm; beetleleg_gen.convergence)
+ACCURACY_COLUMNS = ["step_ms", "converged", "err_time_ms", "err_xtravel_mm", "err_ytravel_mm"]
 #: columns of every per-run CSV (a thesis table or a torque sweep)
-RUN_COLUMNS = _CASE_COLUMNS + ["start_status", "steps", "hold_torque_end"]
+RUN_COLUMNS = _CASE_COLUMNS + ["start_status", "steps", "hold_torque_end"] + ACCURACY_COLUMNS
 #: the printed values and our differences beside a thesis table's runs
 THESIS_COLUMNS = ["thesis_time_ms", "thesis_xtravel_mm", "thesis_ytravel_mm", "diff_time_ms", "diff_xtravel_mm",
                   "diff_ytravel_mm", "rel_diff_time_pct", "rel_diff_xtravel_pct", "held_out", "doubtful",
@@ -36,13 +39,13 @@ THESIS_COLUMNS = ["thesis_time_ms", "thesis_xtravel_mm", "thesis_ytravel_mm", "d
 #: columns of the tuned-torque CSV
 TUNED_COLUMNS = _CASE_COLUMNS + ["status", "unit_T2", "T2_lo", "T2_hi", "ytravel_lo_mm", "ytravel_hi_mm",
                                  "reason_lo", "reason_hi", "T2_closest", "ytravel_closest_mm", "T2_stops_at_start",
-                                 "runs", "iterations", "scan_reason_changes", "hold_torque_end"]
+                                 "runs", "iterations", "scan_reason_changes", "hold_torque_end"] + ACCURACY_COLUMNS
 #: the thesis's rows bracketing a tuned torque, beside it
 BRACKET_COLUMNS = ["thesis_table", "thesis_T2_lo", "thesis_ytravel_lo_mm", "thesis_T2_hi", "thesis_ytravel_hi_mm",
                    "thesis_T2_interp", "diff_T2_vs_thesis_interp", "in_thesis_bracket", "thesis_closest_T2",
                    "thesis_closest_ytravel_mm", "thesis_held_out", "thesis_doubtful"]
 #: columns of the fine T2 curves behind the thesis's figures
-CURVE_COLUMNS = _CASE_COLUMNS + ["figures"]
+CURVE_COLUMNS = _CASE_COLUMNS + ["figures"] + ACCURACY_COLUMNS
 
 #: a tuned position's float, text and count fields, copied as they are
 _TUNED_FLOATS = ("T2_lo", "T2_hi", "ytravel_lo_mm", "ytravel_hi_mm", "T2_closest", "ytravel_closest_mm",
@@ -57,7 +60,9 @@ def _case(res, i: int, table: str, set_) -> dict:
             "y_mm": float(res.y_mm[i]), "T2": float(res.T2[i]),
             "t_f": float(res.t_f[i]) if res.mode == "locked" else None,
             "time_ms": float(res.time_ms[i]), "xtravel_mm": float(res.xtravel_mm[i]),
-            "ytravel_mm": float(res.ytravel_mm[i]), "stop_reason": res.stop_reasons[i]}
+            "ytravel_mm": float(res.ytravel_mm[i]), "stop_reason": res.stop_reasons[i],
+            "step_ms": float(res.step_ms[i]), "converged": res.converged[i],
+            **{f: float(getattr(res, f)[i]) for f in ACCURACY_COLUMNS[2:]}}
 
 
 def run_rows(res, table: str, sets, extra=None) -> list[dict]:
