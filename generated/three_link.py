@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 fba7958d55b486f44aa7c007181215f948bb15b66d4a38ab3269491bee1c5d24 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 d0b21a488d63fcb722aee2881b5247fd55c018231e431799a58fbbaa0b58b6de (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'fba7958d55b486f44aa7c007181215f948bb15b66d4a38ab3269491bee1c5d24'
+INPUTS_SHA256 = 'd0b21a488d63fcb722aee2881b5247fd55c018231e431799a58fbbaa0b58b6de'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '4817856f60be00e0bc72475f799c398d452129e976ef955b8418489c8861e787'
+SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -629,25 +629,51 @@ def constraints(y, aux, settings, t_f, out):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
-def _rk4(mode, s, k1, h, P, T):
-    """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given."""
-    hh = 0.5 * h
-    k2, x = _deriv(mode, s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv(mode, s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv(mode, s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+def _advance(mode, s, k1, h, P, T):
+    """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given, and the
+    slope at its end: (state, slope, aux) there -- the next step's first stage.
+
+    Stages k2, k3, k4 at s + h/2 k1, s + h/2 k2, s + h k3, then the end point
+    s + h/6 (k1 + 2 k2 + 2 k3 + k4), take turns at one call of the right-hand side:
+    numba types and lowers one inlined copy of it per run mode, not four.
+    """
+    acc = k1
+    k = k1
+    u = s
+    x = (0.0, 0.0, 0.0)
     h6 = h / 6.0
-    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
+    for stage in range(4):
+        if stage < 3:
+            ch = (1.0 if stage == 2 else 0.5) * h
+            u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
+        else:
+            u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
+        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        if stage < 3:
+            w = 1.0 if stage == 2 else 2.0
+            acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
+    return u, k, x
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _rk4_call(mode, s, k1, h, P, T):
-    """_rk4 out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
-    hh = 0.5 * h
-    k2, x = _deriv_call(mode, s[0] + hh * k1[0], s[1] + hh * k1[1], s[2] + hh * k1[2], s[3] + hh * k1[3], s[4] + hh * k1[4], s[5] + hh * k1[5], P, T)
-    k3, x = _deriv_call(mode, s[0] + hh * k2[0], s[1] + hh * k2[1], s[2] + hh * k2[2], s[3] + hh * k2[3], s[4] + hh * k2[4], s[5] + hh * k2[5], P, T)
-    k4, x = _deriv_call(mode, s[0] + h * k3[0], s[1] + h * k3[1], s[2] + h * k3[2], s[3] + h * k3[3], s[4] + h * k3[4], s[5] + h * k3[5], P, T)
+def _advance_call(mode, s, k1, h, P, T):
+    """_advance out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
+    acc = k1
+    k = k1
+    u = s
+    x = (0.0, 0.0, 0.0)
     h6 = h / 6.0
-    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]), s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]), )
+    for stage in range(4):
+        if stage < 3:
+            ch = (1.0 if stage == 2 else 0.5) * h
+            u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
+        else:
+            u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
+        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        if stage < 3:
+            w = 1.0 if stage == 2 else 2.0
+            acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
+    return u, k, x
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -667,7 +693,7 @@ def rk4_step(mode, y, h, p, tau):
     T = (tau[0], tau[1], tau[2],)
     s = (y[0], y[1], y[2], y[3], y[4], y[5],)
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-    sn = _rk4_call(mode, s, k1, h, P, T)
+    sn, kn, xn = _advance_call(mode, s, k1, h, P, T)
     out = np.empty(N_STATE)
     for i in range(N_STATE):
         out[i] = sn[i]
@@ -684,11 +710,10 @@ def rhs(mode, t, y, p, tau):
 
 
 
-@njit(cache=True, fastmath=False, error_model='numpy')
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _stop_value(mode, k, s, k1, t, P, T, L, t_f):
     """Stop constraint k after an RK4 step of length t (s) from s."""
-    sc = _rk4_call(mode, s, k1, t, P, T)
-    kc, xc = _deriv_call(mode, sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], P, T)
+    sc, kc, xc = _advance_call(mode, s, k1, t, P, T)
     return _constraints(sc, xc, L, t_f)[k]
 
 
@@ -772,8 +797,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         nmax = int(math.ceil(t_max / h))
         reason = REASON_MAX_TIME
         for step in range(nmax):
-            sn = _rk4(mode, s, k1, h, P, T)
-            k1n, xn = _deriv(mode, sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+            sn, k1n, xn = _advance(mode, s, k1, h, P, T)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:
                 s = sn
@@ -807,8 +831,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 steps = step
                 break
             if event_mode == EVENT_LOCATED and best < h:
-                sn = _rk4_call(mode, s, k1, best, P, T)
-                k1n, xn = _deriv_call(mode, sn[0], sn[1], sn[2], sn[3], sn[4], sn[5], P, T)
+                sn, k1n, xn = _advance_call(mode, s, k1, best, P, T)
             t_end = step * h + (best if event_mode == EVENT_LOCATED else h)
             steps = step + 1
             s = sn

@@ -25,19 +25,19 @@ from numba import njit
 __all__ = ["illinois_start", "illinois_width", "illinois_next", "illinois_told", "illinois_root"]
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def illinois_start(h, ga, gb):
     """The bracket ``(0, h]`` with ``g(0) = ga > 0`` and ``g(h) = gb <= 0``."""
     return (0.0, h, ga, gb, 0.0)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def illinois_width(st):
     """Width of the bracket."""
     return st[1] - st[0]
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def illinois_next(st):
     """Where to evaluate g next: the regula falsi point, or the midpoint when it falls outside."""
     a, b, fa, fb, _ = st
@@ -47,7 +47,7 @@ def illinois_next(st):
     return c
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def illinois_told(st, c, fc):
     """The bracket after ``g(c) = fc``; the end kept twice in a row has its value halved (Illinois)."""
     a, b, fa, fb, side = st
@@ -66,7 +66,7 @@ def illinois_told(st, c, fc):
     return (a, b, fa, fb, side)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def illinois_root(st):
     """The smallest time found with ``g <= 0``: a stop is never reported before its constraint fired."""
     return st[1]

@@ -61,7 +61,7 @@ SCAN_TA, SCAN_FA, SCAN_RA, SCAN_TB, SCAN_FB, SCAN_RB, SCAN_F_FIRST, SCAN_R_FIRST
     SCAN_STOPPED = range(18)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def scan_start(t, f, r, steps):
     """The scan after its first run: at ``t`` (dyne*cm) ytravel ``f`` (mm), stop reason ``r``, ``steps``.
 
@@ -73,20 +73,20 @@ def scan_start(t, f, r, steps):
             1.0 if math.isfinite(f) else 0.0, 1.0 if moved else 0.0, 1.0 if (moved and f == 0.0) else 0.0, 0.0, 0.0)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def scan_goes_on(sc):
     """Whether the scan wants the next grid point: it has moved, found no exact zero and no bracket, and
     no run stopped at t = 0."""
     return sc[SCAN_MOVED] == 1.0 and sc[SCAN_EXACT] == 0.0 and sc[SCAN_BRACKET] == 0.0 and sc[SCAN_STOPPED] == 0.0
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def scan_bracketed(sc):
     """Whether the scan found a sign change of ytravel (Brent's method takes over)."""
     return sc[SCAN_BRACKET] == 1.0
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def scan_told(sc, t, f, r, steps):
     """The scan after the run at the next grid point ``t``: ytravel ``f``, reason ``r``, ``steps``."""
     (ta, fa, ra, tb, fb, rb, f_first, r_first, t_best, f_best, t_start_stop, runs, changes,
@@ -127,7 +127,7 @@ BRENT_A, BRENT_FA, BRENT_RA, BRENT_B, BRENT_FB, BRENT_RB, BRENT_C, BRENT_FC, BRE
     BRENT_ITERS, BRENT_T_BEST, BRENT_F_BEST = range(14)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def brent_start(sc):
     """Brent's state for the scan's bracket ``[ta, tb]`` (ytravel of opposite sign at its ends).
 
@@ -138,7 +138,7 @@ def brent_start(sc):
     return (a, fa, ra, b, fb, rb, a, fa, ra, b - a, b - a, 0.0, sc[SCAN_T_BEST], sc[SCAN_F_BEST])
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def brent_step(st, tol_mm, tol_T2, maxiter):
     """One step of Brent's method: ``(state, BRENT_EVALUATE)`` with the next point to evaluate at
     ``state[BRENT_B]``, or ``(state, status)`` when done.
@@ -214,7 +214,7 @@ def brent_step(st, tol_mm, tol_T2, maxiter):
     return (a, fa, ra, b, fb, rb, c, fc, rc, d, e, iters, t_best, f_best), status
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def brent_told(st, fb, rb):
     """The state after evaluating the proposed point ``state[BRENT_B]``: its value ``fb`` and tag ``rb``."""
     a, fa, ra, b, _, _, c, fc, rc, d, e, iters, t_best, f_best = st
@@ -224,7 +224,7 @@ def brent_told(st, fb, rb):
     return (a, fa, ra, b, fb, rb, c, fc, rc, d, e, iters + 1.0, t_best, f_best)
 
 
-@njit(cache=False)
+@njit(cache=False, inline='always')
 def tune_result(sc, st, status, t_first, res):
     """Write the TUNE_OWN_FIELDS of one position to ``res`` and return its T2 (NaN when there is none).
 
