@@ -379,8 +379,17 @@ def _environment() -> jinja2.Environment:
 
 
 def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
-    """Source of the generated kernel module of ``spec``."""
-    return _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config))
+    """Source of the generated kernel module of ``spec`` (checked to be valid Python before it is returned).
+
+    Raises
+    ------
+    SyntaxError
+        When the templates rendered something that does not parse -- a bug of the generator,
+        never of the spec: nothing is written then.
+    """
+    src = _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config))
+    compile(src, f"generated/{spec.module_name}.py", "exec")
+    return src
 
 
 def render_all(specs=None, config: CodegenConfig | None = None) -> dict[str, str]:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 d0b21a488d63fcb722aee2881b5247fd55c018231e431799a58fbbaa0b58b6de (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 b5b3da295c2de21d36ff1e8a5ad4accca92881d7ffe3a9a49bd9ff4f49f636dd (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'd0b21a488d63fcb722aee2881b5247fd55c018231e431799a58fbbaa0b58b6de'
+INPUTS_SHA256 = 'b5b3da295c2de21d36ff1e8a5ad4accca92881d7ffe3a9a49bd9ff4f49f636dd'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 
@@ -657,7 +657,10 @@ def _advance(mode, s, k1, h, P, T):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def _advance_call(mode, s, k1, h, P, T):
-    """_advance out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
+    """_advance out of line, its slopes by _deriv_call: for the paths a run takes once (the root finder,
+    the located stop), so that only the step loop carries inlined right-hand sides (same arithmetic,
+    same bits). Rendered from the same macro as _advance: calling _advance here instead would inline
+    a copy of the right-hand side per run mode into it too, +0.9 s of cold compile (three-link)."""
     acc = k1
     k = k1
     u = s

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 8e7b06975568692b047f073e17918314c3d1c5f601475c5ee8fc815f6a73a0d9 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 6c355baa48e9163e4948c70d9ba87cff8cfe5721255a75dccb23ba1d4c9d3a05 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '8e7b06975568692b047f073e17918314c3d1c5f601475c5ee8fc815f6a73a0d9'
+INPUTS_SHA256 = '6c355baa48e9163e4948c70d9ba87cff8cfe5721255a75dccb23ba1d4c9d3a05'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 
@@ -408,7 +408,10 @@ def _advance(mode, s, k1, h, P, T):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def _advance_call(mode, s, k1, h, P, T):
-    """_advance out of line, its slopes by _deriv_call (same arithmetic, same bits)."""
+    """_advance out of line, its slopes by _deriv_call: for the paths a run takes once (the root finder,
+    the located stop), so that only the step loop carries inlined right-hand sides (same arithmetic,
+    same bits). Rendered from the same macro as _advance: calling _advance here instead would inline
+    a copy of the right-hand side per run mode into it too, +0.9 s of cold compile (three-link)."""
     acc = k1
     k = k1
     u = s
