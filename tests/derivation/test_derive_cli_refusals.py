@@ -12,6 +12,10 @@ from beetleleg_gen.derive.spec import MODELS_DIR
 from tests.derivation.test_mass_matrix_check import without_mass
 from tests.helpers import ROOT, run_cli
 
+#: each test starts a derive process (sympy, about a second): make test only; the same refusals are
+#: pinned in-process by test_spec_names.py
+pytestmark = pytest.mark.slow
+
 TWO = (MODELS_DIR / "two_link.toml").read_text()
 THREE = (MODELS_DIR / "three_link.toml").read_text()
 
