@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from beetleleg_gen.solvers.layout import AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE
+
 from beetleleg_gen.bench import kernel_calls as kc
 
 __all__ = ["Lambdified"]
@@ -85,7 +87,9 @@ class Lambdified:
         if self._hold is not None:
             c = self._hold(*a)
             hold = float(np.dot(c[:-1], qdd) + c[-1])
-        return dy, np.array([hold, bx, by])
+        aux = np.empty(len(AUX_FIELDS))
+        aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM] = hold, bx, by
+        return dy, aux
 
     def body(self, y, p, tau):
         """The body's position ``(x, y)`` (cm) at state ``y``."""
@@ -97,4 +101,4 @@ class Lambdified:
 
     def constraints(self, y, aux, t_f):
         """Stop-constraint values in the order of :attr:`stops` (a run stops when one is <= 0)."""
-        return np.array([c.value(y, aux[2], aux[0], t_f) for c in self.stops])
+        return np.array([c.value(y, aux[AUX_BODY_Y_CM], aux[AUX_HOLD_TORQUE], t_f) for c in self.stops])

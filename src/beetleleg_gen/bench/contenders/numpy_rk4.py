@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from beetleleg_gen.solvers.layout import AUX_BODY_X_CM
+
 from beetleleg_gen.bench import kernel_calls as kc
 from beetleleg_gen.bench.cases import subset
 from beetleleg_gen.bench.config import T_MAX_S
@@ -73,7 +75,7 @@ def rk4_run(lam, y0, p, tau, t_f, h, t_max=T_MAX_S):
     y = np.array(y0, dtype=float)
     k1, aux = f(y, p, tau)
     g = con(y, aux, t_f)
-    x_start = aux[1]
+    x_start = aux[AUX_BODY_X_CM]
     hit0 = np.flatnonzero(g <= 0.0)
     if len(hit0):
         return 0.0, lam.stops[int(hit0[0])].reason, 0
@@ -96,7 +98,7 @@ def rk4_run(lam, y0, p, tau, t_f, h, t_max=T_MAX_S):
             aux, reason = auxn, lam.stops[hit].reason
             break
         y, k1, g, aux = yn, k1n, gn, auxn
-    return (aux[1] - x_start) * 10.0, reason, steps
+    return (aux[AUX_BODY_X_CM] - x_start) * 10.0, reason, steps
 
 
 def bench_numpy_rk4(lam, rc, ref: Results, s, h_numba_ms) -> dict:
