@@ -486,7 +486,7 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     for i, raw in enumerate(doc["mass"]):
         w = f"{path}: mass {i + 1}"
         t = _check_keys(w, raw, _MASS_KEYS, {"name", "link", "mass_g"})
-        if t["link"] not in link_index:
+        if _string(w, "link", t["link"]) not in link_index:
             raise _fail(w, f"link = {t['link']!r} is not a link of this spec; links: {', '.join(link_index)}")
         at = t.get("at")
         if at is None and not ("at_kinetic" in t and "at_potential" in t):
@@ -499,7 +499,7 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     mass_index = {m.name: i for i, m in enumerate(masses)}
 
     body = _check_keys(f"{path}: [body]", doc["body"], _BODY_KEYS, _BODY_KEYS)
-    if body["point"] not in mass_index:
+    if _string(f"{path}: [body]", "point", body["point"]) not in mass_index:
         raise _fail(f"{path}: [body]", f"point = {body['point']!r} is not a mass of this spec")
     body_mass = mass_index[body["point"]]
     bm = masses[body_mass]
@@ -507,10 +507,10 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         raise _fail(f"{path}: [body]", f"point = {body['point']!r} must sit at the end (at = 1) of the last link")
 
     init = _check_keys(f"{path}: [initial]", doc["initial"], _INITIAL_KEYS, _INITIAL_KEYS)
-    if init["knee"] not in ("above", "below"):
+    if _string(f"{path}: [initial]", "knee", init["knee"]) not in ("above", "below"):
         raise _fail(f"{path}: [initial]", f"knee = {init['knee']!r}; allowed: above, below")
     aligned = init["aligned_links"]
-    if not isinstance(aligned, list) or any(a not in link_index for a in aligned):
+    if not isinstance(aligned, list) or any(not isinstance(a, str) or a not in link_index for a in aligned):
         raise _fail(f"{path}: [initial]", f"aligned_links = {aligned!r} must list link names")
     aligned_idx = tuple(link_index[a] for a in aligned)
     if aligned_idx != tuple(range(2, len(links))):

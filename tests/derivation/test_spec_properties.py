@@ -8,6 +8,7 @@ with quotes, paths, keywords, control characters), a line dropped or repeated. D
 from __future__ import annotations
 
 import ast
+import os
 import re
 
 import pytest
@@ -50,7 +51,8 @@ def _mutate(kind: str, line: int, value: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-@settings(derandomize=True, database=None, deadline=None, max_examples=25,
+@settings(derandomize=True, database=None, deadline=None,
+          max_examples=max(25, int(os.environ.get("BEETLELEG_PROPERTY_EXAMPLES", "60")) // 4),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(kind=st.sampled_from(["replace", "replace", "replace", "drop", "repeat"]),
        line=st.integers(min_value=0, max_value=200), value=values)

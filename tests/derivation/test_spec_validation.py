@@ -62,3 +62,17 @@ def test_derive_cli_rejects_a_malformed_spec_without_traceback(tmp_path):
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "length_mm = -1" in r.stderr
+
+
+@pytest.mark.parametrize("old,new", [('link = "tibia"', "link = []"), ('point = "body"', "point = [1]"),
+                                     ('knee = "above"', "knee = []"), ("aligned_links = []", "aligned_links = [[]]")],
+                         ids=["mass link", "body point", "initial knee", "aligned links"])
+def test_a_list_where_a_name_belongs_is_refused_in_one_line(old, new):
+    """Found by the spec property test's deeper campaign: a list here was a TypeError traceback."""
+    from beetleleg_gen.derive.spec import MODELS_DIR, SpecError, parse_spec
+
+    text = (MODELS_DIR / "two_link.toml").read_text(encoding="utf-8")
+    assert old in text
+    with pytest.raises(SpecError) as exc:
+        parse_spec(text.replace(old, new, 1), "leg.toml")
+    assert "\n" not in str(exc.value) and "leg.toml" in str(exc.value)

@@ -12,13 +12,16 @@ import contextlib
 import io
 import json
 import math
+import os
 
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from beetleleg_gen.cli import run_cli
 
-PROFILE = settings(derandomize=True, database=None, deadline=None, max_examples=60,
+#: examples per property; BEETLELEG_PROPERTY_EXAMPLES=2000 for a deeper campaign (same derandomized start)
+EXAMPLES = int(os.environ.get("BEETLELEG_PROPERTY_EXAMPLES", "60"))
+PROFILE = settings(derandomize=True, database=None, deadline=None, max_examples=EXAMPLES,
                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 #: a number as a user might type it: ordinary, extreme, or not a number at all
@@ -130,7 +133,7 @@ def test_sensible_numbers_run_to_a_finite_result_that_knows_its_error(x, y, torq
     _check_simulate(argv, step is not None)
 
 
-@settings(derandomize=True, database=None, deadline=None, max_examples=15,
+@settings(derandomize=True, database=None, deadline=None, max_examples=max(15, EXAMPLES // 4),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(xs=_mostly(4, 14), ys=_mostly(6, 12), torques=_mostly(800, 2500), step=st.one_of(st.none(), _mostly(0.05, 0.5)),
        tune=st.booleans())
