@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 5523784f56620e627d2c6889de6a3cac3d32af5f3a33384991947c4a081ae612 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 da32cff28ccac9721cc7843f9d9e2c2f4785728c5e340a5dd0242acb9330031d (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '5523784f56620e627d2c6889de6a3cac3d32af5f3a33384991947c4a081ae612'
+INPUTS_SHA256 = 'da32cff28ccac9721cc7843f9d9e2c2f4785728c5e340a5dd0242acb9330031d'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 
@@ -919,9 +919,13 @@ def _drive(T2, tau):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
-    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out."""
+    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out.
+
+    A run that diverged (REASON_NON_FINITE) gives ytravel NaN: its last finite state is no answer."""
     _drive(T2, tau)
     run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+    if out[OUT_REASON] == REASON_NON_FINITE:
+        return np.nan, out[OUT_REASON], out[OUT_STEPS]
     return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
 
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 8c59278eb04dece6b259e9d78e959aff68f97d7bd2e5ca77e42ea8999e9af8e2 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 fbb50637bb8e61c016ab6bdafb3b3350a50f7d437f0993216684269a4c9029a1 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '8c59278eb04dece6b259e9d78e959aff68f97d7bd2e5ca77e42ea8999e9af8e2'
+INPUTS_SHA256 = 'fbb50637bb8e61c016ab6bdafb3b3350a50f7d437f0993216684269a4c9029a1'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 
@@ -668,9 +668,13 @@ def _drive(T2, tau):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
-    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out."""
+    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out.
+
+    A run that diverged (REASON_NON_FINITE) gives ytravel NaN: its last finite state is no answer."""
     _drive(T2, tau)
     run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+    if out[OUT_REASON] == REASON_NON_FINITE:
+        return np.nan, out[OUT_REASON], out[OUT_STEPS]
     return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
 
 

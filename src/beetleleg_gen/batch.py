@@ -145,7 +145,8 @@ def broadcast_cases(rs: ResolvedSettings, t_f, **named):
 
 
 class threads_of:
-    """Context manager: numba's thread count set from :attr:`RunSettings.threads` (None: unchanged)."""
+    """Context manager: numba's thread count set from :attr:`RunSettings.threads` for its duration
+    (None: numba's current count, all it may use unless :func:`set_threads` changed it)."""
 
     def __init__(self, settings: RunSettings):
         self.threads = settings.threads
@@ -269,9 +270,9 @@ class BatchResult:
         return self.reason >= 0
 
 
-def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool = False,
-              step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
-              params: dict | None = None, event_mode: str = "located", limits_deg: dict | None = None,
+def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool | None = None,
+              step_ms: float | None = None, t_max_ms: float | None = None,
+              params: dict | None = None, event_mode: str | None = None, limits_deg: dict | None = None,
               progress=None, settings: RunSettings | None = None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
 
@@ -328,12 +329,12 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     rs = s.resolve(m)
     (xs, ys, T2s), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
     n = len(xs)
-    y0s, status = initial_states(m, xs, ys, dict(s.params), rs.kernel_settings)
-    idx = np.flatnonzero(np.array([st == "ok" for st in status], dtype=bool))
-    taus = np.zeros((len(idx), m.n))
-    for j in m.driven:
-        taus[:, j] = T2s[idx]
     with threads_of(s):
+        y0s, status = initial_states(m, xs, ys, dict(s.params), rs.kernel_settings)
+        idx = np.flatnonzero(np.array([st == "ok" for st in status], dtype=bool))
+        taus = np.zeros((len(idx), m.n))
+        for j in m.driven:
+            taus[:, j] = T2s[idx]
         r = refine(batch_runner(m, rs, np.ascontiguousarray(y0s[idx]), np.tile(rs.params, (len(idx), 1)), taus,
                                 np.ascontiguousarray(tfs[idx]), progress),
                    len(idx), rs.h_s, s.t_max_s, auto=rs.auto, check=rs.check)
@@ -386,23 +387,35 @@ def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=N
 
 def timed_chunks(total: int, seconds: float = 0.5, first: int = 32):
     """Slices covering ``range(total)``, each sized from the time the previous ones took to take about
-    ``seconds``: a long batch returns to Python (and sees an interrupt) that often."""
+    ``seconds``: a long batch returns to Python (and sees an interrupt) that often.
+
+    A chunk is never smaller than the number of threads (a parallel kernel keeps every thread busy),
+    and the time per case is read as a parallel kernel spends it: a chunk of k cases on T threads
+    takes about ceil(k / T) case-times.
+
+    Examples
+    --------
+    >>> [s.stop - s.start for s in timed_chunks(10, first=4)][0] >= min(4, 10)
+    True
+    """
     import time
 
+    threads = max(1, int(numba.get_num_threads()))
     start = 0
-    size = min(first, total)
+    size = min(max(first, threads), total)
     while start < total:
         stop = min(total, start + max(1, size))
+        k = stop - start
         t0 = time.perf_counter()
         yield slice(start, stop)
         dt = time.perf_counter() - t0
-        per = dt / (stop - start)
-        size = int(seconds / per) if per > 0 else 4 * size
-        size = max(1, min(size, 8 * (stop - start) + 1))
+        per = dt / math.ceil(k / threads)               # one case's time on one thread
+        size = int(seconds / per) * threads if per > 0 else 4 * size
+        size = max(threads, min(size, 8 * k + 1))
         start = stop
 
 
-def run_cases(cases, *, step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
+def run_cases(cases, *, step_ms: float | None = None, t_max_ms: float | None = None,
               progress=None) -> list[dict]:
     """Run ``(model, x_mm, y_mm, T2, t_f)`` cases of any models: one batch call per model.
 

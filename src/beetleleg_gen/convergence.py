@@ -133,6 +133,12 @@ def refine(run_at, n: int, h_s: float, t_max_s: float, *, auto: bool, check: boo
         h_new = 0.5 * h[pending[0]]                     # cases refine together: they share a step
         t_cap = min(t_max_s, MAX_STEPS * h_new)
         fine = run_at(pending, h_new, t_cap)
+        if t_cap < t_max_s:                             # a run cut off at t_cap is no answer: keep the coarser
+            cut = np.asarray(fine["steps"]) >= math.floor(t_cap / h_new)
+            if cut.any():
+                pending, fine = pending[~cut], {k: np.asarray(v)[~cut] for k, v in fine.items()}
+                if not len(pending):
+                    break
         coarse = {k: res[k][pending] for k in ("reason", "time_ms", "xtravel_mm", "ytravel_mm")}
         est = error_estimate(fine, coarse)
         for k, v in fine.items():

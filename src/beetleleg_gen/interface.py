@@ -161,6 +161,7 @@ class KernelInterface:
         own = mod.TUNE_FIELDS[:mod.TUNE_RUN_OUT]
         f = self._fields(own, results)
         run = _physical(self._fields(mod.OUT_FIELDS, results, mod.TUNE_RUN_OUT))
+        run["non_finite"] = run["reason"] == mod.REASON_NON_FINITE
         f["status"] = _ints(f["status"])
         return {**run, **f}
 

@@ -161,9 +161,6 @@ class RunSettings:
                 raise InputError(f"step_ms = {h:g} with t_max_ms = {t_max:g} needs {t_max / h:.3g} steps; at most "
                                  f"{MAX_STEPS:,} allowed: give a larger step or a shorter t_max_ms")
             object.__setattr__(self, "step_ms", h)
-        elif not t_max / RELEASED_STEP_MS <= MAX_STEPS:
-            raise InputError(f"t_max_ms = {t_max:g} is too long: at most {MAX_STEPS * RELEASED_STEP_MS:g} ms "
-                             f"({MAX_STEPS:,} steps of {RELEASED_STEP_MS:g} ms)")
         if not isinstance(self.check, (bool, np.bool_)):
             raise InputError(f"check = {self.check!r} must be True or False")
         if self.event_mode not in EVENT_MODES:
@@ -212,8 +209,14 @@ class RunSettings:
             raise InputError(f"frictionless applies to a joint held by friction; model {model.name} has none")
         t_f = (model.friction_default if self.friction is None else self.friction) if mode == "locked" \
             else math.inf
+        from beetleleg_gen.convergence import MAX_STEPS
+
         ifc = KernelInterface.of(model.module)
         step = start_step_ms(model, mode) if self.step_ms is None else self.step_ms
+        if not self.t_max_ms / step <= MAX_STEPS:
+            raise InputError(f"t_max_ms = {self.t_max_ms:g} is too long: at most {MAX_STEPS * step:g} ms "
+                             f"({MAX_STEPS:,} steps of {step:g} ms, the start step of model {model.name} in run mode "
+                             f"{mode})")
         located = self.event_mode == "located"
         return ResolvedSettings(
             settings=self, model=model.name, mode=mode, mode_code=ifc.mode_code(mode),
@@ -226,8 +229,8 @@ def settings_from(settings: RunSettings | None, **given) -> RunSettings:
     """``settings``, or a :class:`RunSettings` made from the keyword arguments of a run function.
 
     The run functions take either ``settings=`` or the options one by one; a value given
-    both ways would be ignored, so that is an error. None (and an empty mapping) means
-    "not given".
+    both ways would be ignored, so that is an error -- even one equal to the default. None
+    (and an empty mapping) means "not given": the run functions' keyword defaults are None.
 
     Examples
     --------
@@ -242,9 +245,7 @@ def settings_from(settings: RunSettings | None, **given) -> RunSettings:
         return RunSettings(**{k: v for k, v in given.items() if v is not None})
     if not isinstance(settings, RunSettings):
         raise InputError(f"settings = {settings!r} must be a RunSettings")
-    defaults = RunSettings()
-    changed = [k for k, v in given.items()
-               if v is not None and not (isinstance(v, dict) and not v) and v != getattr(defaults, k)]
+    changed = [k for k, v in given.items() if v is not None and not (isinstance(v, dict) and not v)]
     if changed:
         raise InputError(f"give settings= or {', '.join(changed)}, not both")
     return settings

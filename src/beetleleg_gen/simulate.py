@@ -109,9 +109,9 @@ def _json_ready(v):
 
 
 def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
-             *, frictionless: bool = False, step_ms: float | None = None,
-             t_max_ms: float = DEFAULT_T_MAX_MS, trajectory: bool = False,
-             params: dict | None = None, event_mode: str = "located",
+             *, frictionless: bool | None = None, step_ms: float | None = None,
+             t_max_ms: float | None = None, trajectory: bool = False,
+             params: dict | None = None, event_mode: str | None = None,
              limits_deg: dict | None = None, settings: RunSettings | None = None) -> RunResult:
     """Run one case from rest.
 
@@ -187,7 +187,8 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     v = m.kernel("body_velocity")(y_end, rs.params)
     reason = m.stop_reasons[int(r["reason"][0])]
     converged = r["converged"][0]
-    warn_not_converged(f"simulate {m.name} ({x_mm:g}, {y_mm:g}) mm, T2 = {float(np.max(tau)):g}", [converged],
+    warn_not_converged(f"simulate {m.name} ({float(x_mm):g}, {float(y_mm):g}) mm, T2 = {float(np.max(tau)):g}",
+                       [converged],
                        r["step_ms"])
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,

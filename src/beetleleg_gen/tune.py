@@ -94,11 +94,15 @@ class TuneSettings:
         hi = check_finite("tune T2_hi", self.T2_hi)
         if not hi > lo:
             raise InputError(f"tune range {lo:g}:{hi:g} is reversed or empty: give LO:HI with LO < HI (dyne*cm)")
-        check_finite("tune T2_step", self.T2_step, positive=True)
-        check_finite("tune tol_mm", self.tol_mm, positive=True)
-        check_finite("tune tol_T2", self.tol_T2, nonnegative=True)
-        if isinstance(self.maxiter, bool) or not isinstance(self.maxiter, int) or self.maxiter < 1:
+        checked = {"T2_lo": lo, "T2_hi": hi, "T2_step": check_finite("tune T2_step", self.T2_step, positive=True),
+                   "tol_mm": check_finite("tune tol_mm", self.tol_mm, positive=True),
+                   "tol_T2": check_finite("tune tol_T2", self.tol_T2, nonnegative=True)}
+        for k, v in checked.items():                 # the numbers, not the text they were given as
+            object.__setattr__(self, k, v)
+        if isinstance(self.maxiter, (bool, np.bool_)) or not isinstance(self.maxiter, (int, np.integer)) \
+                or self.maxiter < 1:
             raise InputError(f"maxiter = {self.maxiter!r} must be an integer >= 1")
+        object.__setattr__(self, "maxiter", int(self.maxiter))
         if (hi - lo) / self.T2_step > 100_000:
             raise InputError(f"tune grid {lo:g}:{hi:g} in steps of {self.T2_step:g} has more than 100000 points")
 
@@ -171,7 +175,7 @@ def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
 
 
 def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | None = None,
-         frictionless: bool = False, step_ms: float | None = None, t_max_ms: float = DEFAULT_T_MAX_MS,
+         frictionless: bool | None = None, step_ms: float | None = None, t_max_ms: float | None = None,
          params: dict | None = None, progress=None, run_settings: RunSettings | None = None) -> TuneResult:
     """Tune T2 for ytravel = 0 at each body position, in parallel over positions.
 
@@ -199,17 +203,22 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
     """
     m = model if isinstance(model, Model) else get_model(model)
     mod = m.module
+    if isinstance(settings, RunSettings):
+        raise InputError("tune's settings= is a TuneSettings (the T2 grid and tolerances); give how runs "
+                         "integrate as run_settings=RunSettings(...)")
+    if settings is not None and not isinstance(settings, TuneSettings):
+        raise InputError(f"settings = {settings!r} must be a TuneSettings")
     s = settings or TuneSettings()
     rset = settings_from(run_settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params)
     rs = rset.resolve(m)
     (xs, ys), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm)
     n = len(xs)
-    y0s, start = initial_states(m, xs, ys, dict(rset.params), rs.kernel_settings)
-    idx = np.array([i for i, st in enumerate(start) if st == "ok"], dtype=np.int64)
-    y0 = np.ascontiguousarray(y0s[idx])
-    ps = np.tile(rs.params, (len(idx), 1))
-    tf_run = np.ascontiguousarray(tfs[idx])
     with threads_of(rset):
+        y0s, start = initial_states(m, xs, ys, dict(rset.params), rs.kernel_settings)
+        idx = np.array([i for i, st in enumerate(start) if st == "ok"], dtype=np.int64)
+        y0 = np.ascontiguousarray(y0s[idx])
+        ps = np.tile(rs.params, (len(idx), 1))
+        tf_run = np.ascontiguousarray(tfs[idx])
         res, y_ends, check = _tune_converged(m, rs, s, y0, ps, tf_run, progress)
     full = m.interface.tune_buffer(n)
     full[idx] = res
@@ -287,21 +296,20 @@ def _tune_converged(m: Model, rs, s: TuneSettings, y0, ps, t_fs, progress):
     estimate(solved, rs.h_s, 2.0 * rs.h_s)
     h = rs.h_s
     for _ in range(MAX_HALVINGS if rs.auto else 0):
-        steps = ifc.decode_tunes(res)["steps"]
-        pending = np.array([i for i in solved if check["converged"][i] is False and 2 * max(steps[i], 1) <= MAX_STEPS],
-                           dtype=np.int64)
+        # every run of a tune (the scan's may reach t_max) must fit in MAX_STEPS at the halved step
+        if t_max_s / (0.5 * h) > MAX_STEPS:
+            break
+        pending = np.array([i for i in solved if check["converged"][i] is False], dtype=np.int64)
         if not len(pending):
             break
         h *= 0.5
         r2, ye2 = _tune_at(m, rs, s, y0[pending], ps[pending], t_fs[pending], h, None)
-        res[pending], y_ends[pending] = r2, ye2
         solved_now = np.isin(ifc.decode_tunes(r2)["status"], [TUNE_STATUS.index(x) for x in SOLVED])
-        check["converged"][pending[~solved_now]] = None
-        for f in ERROR_FIELDS:
-            check[f][pending[~solved_now]] = np.nan
-        check["step_ms"][pending] = h * 1e3
-        solved = np.union1d(np.setdiff1d(solved, pending[~solved_now]), pending[solved_now])
-        estimate(pending[solved_now], h, 2.0 * h)
+        # a position the finer step no longer solves keeps its coarser result, marked not converged
+        better = pending[solved_now]
+        res[better], y_ends[better] = r2[solved_now], ye2[solved_now]
+        solved = np.setdiff1d(solved, pending[~solved_now])
+        estimate(better, h, 2.0 * h)
     return res, y_ends, check
 
 
