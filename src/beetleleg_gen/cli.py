@@ -49,6 +49,7 @@ _received: int | None = None     # the first handled signal (reset when run_cli 
 _deferred = 0                    # depth of signals_deferred() blocks
 _running = 0                     # depth of run_cli() calls
 _early_prog: str | None = None   # set by install_early_handlers()
+_early_said = False               # the early handler printed its line (its exit may have been swallowed)
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -123,7 +124,10 @@ def _on_signal(signum, frame):
     if _deferred or isinstance(sys.exception(), (KeyboardInterrupt, _EarlyExit)):
         return                            # recorded; the interrupt being handled already stops the run
     if not _running:                      # `python -m beetleleg_gen.X` still importing: nothing written
-        print(_message(_early_prog or "beetleleg_gen", signum), file=sys.stderr)
+        global _early_said
+        if not _early_said:
+            print(_message(_early_prog or "beetleleg_gen", signum), file=sys.stderr)
+            _early_said = True
         raise _EarlyExit(signum)
     raise Interrupted(signum)
 
@@ -245,7 +249,7 @@ def run_cli(prog: str, main, argv=None) -> int:
             if _received is None:
                 _received = getattr(exc, "signum", signal.SIGINT)
         if _received is not None:         # also when main returned normally: an interrupt was swallowed
-            code, line = 128 + _received, _message(prog, _received)
+            code, line = 128 + _received, (None if _early_said else _message(prog, _received))
         with signals_deferred():
             if line:
                 print(line, file=sys.stderr)
