@@ -137,8 +137,11 @@ _next_unraisablehook = None
 
 def _unraisable(unraisable):
     """Ours, raised where Python ignores exceptions (a weakref callback, a ``__del__``): not printed
-    (it is recorded; the run stops at its next output file or at the commit). Others: the previous hook."""
-    if isinstance(unraisable.exc_value, (Interrupted, _EarlyExit)):
+    (it is recorded; the run stops at its next output file or at the commit). Once a signal has arrived,
+    whatever else goes unraisable is its consequence too -- an object our interrupt left half-made (say
+    llvmlite's, interrupted in its constructor) failing in its ``__del__`` -- and is not printed either:
+    the run ends with its one line. Others: the previous hook."""
+    if isinstance(unraisable.exc_value, (Interrupted, _EarlyExit)) or _received is not None:
         return
     (_next_unraisablehook or sys.__unraisablehook__)(unraisable)
 
