@@ -1,4 +1,12 @@
-"""``python -m beetleleg_gen.derive``: regenerate generated/ from derive/models/*.toml.
+"""``python -m beetleleg_gen.derive``: regenerate generated/, or derive any spec into the model cache.
+
+With no spec files it regenerates generated/ from derive/models/*.toml (the
+thesis's models, checked in). Given spec files (any path) it derives, checks
+and renders each into the per-user model cache (:mod:`beetleleg_gen.model_cache`)
+-- or finds it there -- and prints the cached module's path; ``--spec PATH``
+then runs it (``python -m beetleleg_gen.simulate --spec PATH ...``). With
+``--check`` it compares instead: generated/ with a fresh generation of the
+given (default: shipped) specs.
 
 Exit status 0 on success (``--check``: 1 when generated/ is stale). A spec that
 cannot be read, is malformed (see :mod:`beetleleg_gen.derive.spec` for the
@@ -24,11 +32,26 @@ def _fail(msg: str) -> int:
     return 2
 
 
+def _derive_to_cache(paths) -> int:
+    from beetleleg_gen.errors import InputError
+    from beetleleg_gen.model_cache import derive_to_cache
+
+    for path in paths:
+        t0 = time.perf_counter()
+        try:
+            module, derived = derive_to_cache(path)
+        except InputError as exc:
+            return _fail(str(exc))
+        how = f"derived and checked in {time.perf_counter() - t0:.1f} s" if derived else "already in the cache"
+        print(f"derive: {path}: {how}: {module}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m beetleleg_gen.derive", description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if generated/ differs from a fresh generation")
-    ap.add_argument("specs", nargs="*", help="spec files (default: derive/models/*.toml)")
+    ap.add_argument("specs", nargs="*", help="spec files to derive into the model cache (with --check: to compare with generated/; default: derive/models/*.toml)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     try:
@@ -37,8 +60,7 @@ def main(argv=None) -> int:
     except SpecError as exc:
         return _fail(str(exc))
     if args.specs and not args.check:
-        return _fail("give no spec files when writing generated/ (it holds every model); "
-                     "use --check to test spec files")
+        return _derive_to_cache(args.specs)
     try:
         for spec in specs:
             check_mass_matrix(spec, EquationsOfMotion.from_spec(spec))

@@ -17,7 +17,6 @@ Examples
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +25,9 @@ import jinja2
 import sympy as sp
 
 from beetleleg_gen import solvers
+from beetleleg_gen.derive import fingerprint
 from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.fingerprint import GENERATOR_SOURCES, TEMPLATE_DIR
 from beetleleg_gen.derive.interface import model_interface
 from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
 from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
@@ -45,7 +46,6 @@ __all__ = [
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED_DIR = ROOT / "generated"
-TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
 MODEL_TEMPLATE = "model.py.jinja"
 INIT_TEMPLATE = "init.py.jinja"
 
@@ -100,29 +100,15 @@ class Kernel:
     inline: bool = False
 
 
-#: the modules of derive/ that shape the generated code (the audit, cross-checks and CLI do not)
-GENERATOR_SOURCES = ("spec.py", "chain.py", "equations.py", "interface.py", "printer.py", "codegen.py")
-
-
 def inputs_hash(spec: Spec) -> str:
     """sha256 over everything a generated file depends on.
 
     The spec's text, the templates, the derivation modules that produce the
     code (:data:`GENERATOR_SOURCES`), the runtime solver sources the kernels
     call (:func:`beetleleg_gen.solvers.source_hash`) and the sympy version:
-    change any and the checked-in file is stale.
+    change any and the checked-in file is stale (:func:`beetleleg_gen.derive.fingerprint.inputs_hash`).
     """
-    h = hashlib.sha256()
-    h.update(spec.text_sha256.encode())
-    here = Path(__file__).parent
-    named = [(p.relative_to(TEMPLATE_DIR).as_posix(), p) for p in sorted(TEMPLATE_DIR.rglob("*.jinja"))]
-    named += [(name, here / name) for name in GENERATOR_SOURCES]
-    for name, path in named:
-        h.update(name.encode())
-        h.update(path.read_bytes())
-    h.update(solvers.source_hash().encode())
-    h.update(sp.__version__.encode())
-    return h.hexdigest()
+    return fingerprint.inputs_hash(spec.text_sha256, sp.__version__)
 
 
 class _Emitter:

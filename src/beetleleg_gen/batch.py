@@ -32,7 +32,7 @@ import numpy as np
 
 from beetleleg_gen.convergence import ERROR_FIELDS, refine, warn_not_converged
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.kernels import Model, check_finite, get_model
+from beetleleg_gen.kernels import Model, check_finite, get_model, require, resolve_model
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, ResolvedSettings, RunSettings, settings_from
 
 __all__ = ["BatchResult", "run_batch", "initial_states", "set_threads", "max_threads", "as_values",
@@ -164,7 +164,8 @@ class threads_of:
         return False
 
 
-def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, stops: np.ndarray | None = None):
+def initial_states(model: str | Model | None = None, x_mm=None, y_mm=None, params: dict | None = None,
+                   stops: np.ndarray | None = None, *, spec=None):
     """Rest states for many body positions, with a status per position instead of errors.
 
     Parameters
@@ -177,6 +178,9 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, s
     stops : numpy.ndarray, optional
         The limits a start must lie inside (a kernels' settings array, ``Model.stop_settings``);
         default the spec's.
+    spec : str or os.PathLike, optional
+        A spec file (any path) instead of ``model``: derived and cached on first use
+        (:func:`beetleleg_gen.model_cache.load_model`).
 
     Returns
     -------
@@ -186,7 +190,8 @@ def initial_states(model: str | Model, x_mm, y_mm, params: dict | None = None, s
         ``ok`` or why not (``INIT_STATUS`` of the generated module: ``unreachable``,
         ``theta<i>_limit``, ``below_ground``).
     """
-    m = model if isinstance(model, Model) else get_model(model)
+    m = resolve_model(model, spec)
+    require(x_mm=x_mm, y_mm=y_mm)
     xs = as_values("x_mm", x_mm)
     ys = as_values("y_mm", y_mm)
     if xs.shape != ys.shape:
@@ -270,7 +275,8 @@ class BatchResult:
         return self.reason >= 0
 
 
-def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool | None = None,
+def run_batch(model: str | Model | None = None, x_mm=None, y_mm=None, T2=None, t_f=None, *, spec=None,
+              frictionless: bool | None = None,
               step_ms: float | None = None, t_max_ms: float | None = None,
               params: dict | None = None, event_mode: str | None = None, limits_deg: dict | None = None,
               progress=None, settings: RunSettings | None = None) -> BatchResult:
@@ -279,7 +285,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     Parameters
     ----------
     model : str or Model
-        ``two-link`` or ``three-link``.
+        ``two-link`` or ``three-link``, or a model loaded from a spec (give this or ``spec``).
     x_mm, y_mm : array_like
         Body centre of mass relative to the foot, mm.
     T2 : array_like
@@ -306,6 +312,9 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         Called as ``progress(done, total)`` after each chunk of cases of the first pass.
     settings : RunSettings, optional
         ``frictionless`` ... ``limits_deg`` (and ``threads``, ``check``) at once, instead of one by one.
+    spec : str or os.PathLike, optional
+        A spec file (any path) instead of ``model``: derived and cached on first use
+        (:func:`beetleleg_gen.model_cache.load_model`).
 
     The inputs broadcast against each other (scalars repeat). Cases are run in chunks of
     about half a second each, so an interrupt is seen within that; results do not depend
@@ -322,7 +331,10 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         A NaN or out-of-range input, naming it; positions without a starting pose
         are not errors (see :attr:`BatchResult.start_status`).
     """
-    m = model if isinstance(model, Model) else get_model(model)
+    m = resolve_model(model, spec)
+    if T2 is None and not m.driven:
+        T2 = 0.0
+    require(x_mm=x_mm, y_mm=y_mm, T2=T2)
     mod = m.module
     s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
                       event_mode=event_mode, limits_deg=limits_deg)

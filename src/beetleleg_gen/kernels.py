@@ -30,7 +30,7 @@ from beetleleg_gen.generated import MODELS, VARIANTS
 from beetleleg_gen.interface import KernelInterface
 from beetleleg_gen.settings import check_finite
 
-__all__ = ["Model", "get_model", "model_names", "check_finite", "StaleKernelsError"]
+__all__ = ["Model", "get_model", "model_names", "register_model", "require", "resolve_model", "check_finite", "StaleKernelsError"]
 
 
 class StaleKernelsError(RuntimeError):
@@ -207,20 +207,66 @@ class Model:
         return getattr(self.module, name)
 
 
-@lru_cache(maxsize=None)
+#: models loaded from specs outside the package (:func:`beetleleg_gen.model_cache.load_model`), by name
+_LOADED: dict[str, Model] = {}
+
+
+def register_model(model: Model) -> Model:
+    """Make a model loaded from a spec known by its name to :func:`get_model` (a later one replaces it)."""
+    _LOADED[model.name] = model
+    return model
+
+
 def get_model(name: str) -> Model:
-    """The generated model called ``name``.
+    """The model called ``name``: a generated one, or one loaded from a spec in this process.
 
     Raises
     ------
     InputError
-        For a name that is not a generated model.
+        For a name that is neither.
     """
+    if name in _LOADED:
+        return _LOADED[name]
     if name not in MODELS:
-        raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names(include_variants=True))}")
+        loaded = f"; loaded from specs: {', '.join(sorted(_LOADED))}" if _LOADED else ""
+        raise InputError(f"unknown model {name!r}; allowed: {', '.join(model_names(include_variants=True))}"
+                         f"{loaded} (or give a spec file: --spec PATH, spec=PATH)")
+    return _shipped_model(name)
+
+
+@lru_cache(maxsize=None)
+def _shipped_model(name: str) -> Model:
     module = importlib.import_module(f"beetleleg_gen.generated.{MODELS[name][0]}")
     check_solver_sources(module)
     return Model(name, module)
+
+
+def require(**values) -> None:
+    """Refuse a required argument left out (None), naming it (an API that also takes ``spec=``
+    gives its positional arguments defaults)."""
+    missing = [name for name, v in values.items() if v is None]
+    if missing:
+        raise InputError(f"{', '.join(missing)} {'is' if len(missing) == 1 else 'are'} required")
+
+
+def resolve_model(model=None, spec=None) -> Model:
+    """The model a call names: ``model`` (a name or a :class:`Model`) or ``spec`` (a spec file's path).
+
+    Raises
+    ------
+    InputError
+        When both or neither are given, or as :func:`get_model` / :func:`beetleleg_gen.model_cache.load_model`.
+    """
+    if model is not None and spec is not None:
+        raise InputError(f"give a model ({model if isinstance(model, str) else model.name!r}) or spec= "
+                         f"({str(spec)!r}), not both")
+    if model is None and spec is None:
+        raise InputError(f"give a model ({', '.join(model_names())}) or spec= (a spec file's path)")
+    if spec is not None:
+        from beetleleg_gen.model_cache import load_model
+
+        return load_model(spec)
+    return model if isinstance(model, Model) else get_model(model)
 
 
 def check_solver_sources(module: ModuleType) -> None:

@@ -34,7 +34,7 @@ import numpy as np
 from beetleleg_gen.cli import ArgumentParser, output_file, run_cli
 from beetleleg_gen.convergence import ERROR_FIELDS, refine, warn_not_converged
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
+from beetleleg_gen.kernels import Model, check_finite, get_model, model_names, resolve_model
 from beetleleg_gen.settings import (DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RELEASED_STEP_MS,  # noqa: F401
                                     RunSettings, settings_from)
 
@@ -108,8 +108,8 @@ def _json_ready(v):
     return v
 
 
-def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
-             *, frictionless: bool | None = None, step_ms: float | None = None,
+def simulate(model: str | Model | None = None, x_mm: float | None = None, y_mm: float | None = None,
+             torque=None, friction: float | None = None, *, spec=None, frictionless: bool | None = None, step_ms: float | None = None,
              t_max_ms: float | None = None, trajectory: bool = False,
              params: dict | None = None, event_mode: str | None = None,
              limits_deg: dict | None = None, settings: RunSettings | None = None) -> RunResult:
@@ -118,11 +118,12 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     Parameters
     ----------
     model : str or Model
-        ``two-link`` or ``three-link`` (see :func:`beetleleg_gen.kernels.model_names`).
+        ``two-link`` or ``three-link`` (see :func:`beetleleg_gen.kernels.model_names`), or a model
+        loaded from a spec (:func:`beetleleg_gen.model_cache.load_model`). Give this or ``spec``.
     x_mm, y_mm : float
         Body centre of mass relative to the foot, mm.
     torque : float
-        Constant knee torque T2, dyne*cm (g*cm^2/s^2).
+        Constant knee torque T2, dyne*cm (g*cm^2/s^2); 0 for a model with no driven joint.
     friction : float, optional
         Friction torque t_f at the joint held by friction, dyne*cm (``inf``:
         never slips). Default: the spec's (10 for the three-link model).
@@ -146,6 +147,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     settings : RunSettings, optional
         All of ``frictionless`` ... ``limits_deg`` at once (then give none of them separately;
         ``friction``, this run's t_f, may still be given).
+    spec : str or os.PathLike, optional
+        A spec file (any path) instead of ``model``: derived and cached on first use
+        (:func:`beetleleg_gen.model_cache.load_model`).
 
     Returns
     -------
@@ -156,7 +160,15 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     InputError
         Bad input: out-of-reach position, NaN, a non-positive step, ...
     """
-    m = model if isinstance(model, Model) else get_model(model)
+    m = resolve_model(model, spec)
+    for name, value in (("x_mm", x_mm), ("y_mm", y_mm)):
+        if value is None:
+            raise InputError(f"{name} is required: the body's start position, mm")
+    if torque is None:
+        if m.driven:
+            raise InputError(f"torque is required: model {m.name} drives "
+                             + ", ".join(m.module.JOINT_NAMES[j] for j in m.driven) + " (dyne*cm)")
+        torque = 0.0
     s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
                       event_mode=event_mode, limits_deg=limits_deg)
     rs = (s if friction is None else s.replace(friction=friction)).resolve(m)
@@ -260,8 +272,13 @@ def build_parser() -> ArgumentParser:
         description="Run one case of a leg model from rest and report the thesis's table quantities "
                     "(time of travel, xtravel, ytravel).",
     )
-    ap.add_argument("--model", required=True, choices=model_names(include_variants=True),
-                    help="which model (three-link-printed: the mass placement of the thesis's printed coefficients)")
+    which = ap.add_mutually_exclusive_group(required=True)
+    which.add_argument("--model", choices=model_names(include_variants=True),
+                       help="which model (three-link-printed: the mass placement of the thesis's printed "
+                            "coefficients)")
+    which.add_argument("--spec", metavar="PATH", type=Path,
+                       help="a spec file (any path) instead: derived, checked and cached on first use "
+                            "(python -m beetleleg_gen.derive PATH does that ahead)")
     ap.add_argument("--x-mm", type=float, required=True, help="body centre of mass, mm forward of the foot")
     ap.add_argument("--y-mm", type=float, required=True, help="body centre of mass, mm above the foot")
     ap.add_argument("--torque", type=float, required=True, help="knee torque T2, dyne*cm (g*cm^2/s^2)")
@@ -295,7 +312,7 @@ def main(argv=None) -> int:
     for name, (lo, hi) in map(_parse_limit, args.limit):    # a repeated joint: later sides given win
         old_lo, old_hi = limits.get(name, (None, None))
         limits[name] = (old_lo if lo is None else lo, old_hi if hi is None else hi)
-    r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
+    r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction, spec=args.spec,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
                  trajectory=bool(args.trajectory), params=params, event_mode=args.event,
                  limits_deg=limits or None)

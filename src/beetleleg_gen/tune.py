@@ -55,7 +55,7 @@ import numpy as np
 from beetleleg_gen.batch import batch_runner, broadcast_cases, initial_states, reason_labels, threads_of, timed_chunks
 from beetleleg_gen.convergence import ERROR_FIELDS, MAX_HALVINGS, MAX_STEPS, error_estimate, warn_not_converged
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.kernels import Model, check_finite, get_model
+from beetleleg_gen.kernels import Model, check_finite, get_model, require, resolve_model
 from beetleleg_gen.settings import DEFAULT_T_MAX_MS, RunSettings, settings_from
 from beetleleg_gen.solvers.layout import SOLVED, TUNE_STATUS
 
@@ -174,7 +174,8 @@ def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
     return tuple(names[int(c)] if np.isfinite(c) and c >= 0 else "" for c in codes)
 
 
-def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | None = None,
+def tune(model: str | Model | None = None, x_mm=None, y_mm=None, t_f=None, *, spec=None,
+         settings: TuneSettings | None = None,
          frictionless: bool | None = None, step_ms: float | None = None, t_max_ms: float | None = None,
          params: dict | None = None, progress=None, run_settings: RunSettings | None = None) -> TuneResult:
     """Tune T2 for ytravel = 0 at each body position, in parallel over positions.
@@ -196,12 +197,18 @@ def tune(model: str | Model, x_mm, y_mm, t_f=None, *, settings: TuneSettings | N
         ``progress(done, total)`` after each chunk of positions (first pass).
     run_settings : RunSettings, optional
         How each run integrates and stops (instead of ``frictionless`` ... ``params``).
+    spec : str or os.PathLike, optional
+        A spec file (any path) instead of ``model``: derived and cached on first use
+        (:func:`beetleleg_gen.model_cache.load_model`).
 
     Returns
     -------
     TuneResult
     """
-    m = model if isinstance(model, Model) else get_model(model)
+    m = resolve_model(model, spec)
+    require(x_mm=x_mm, y_mm=y_mm)
+    if not m.driven:
+        raise InputError(f"model {m.name} has no driven joint: there is no torque to tune")
     mod = m.module
     if isinstance(settings, RunSettings):
         raise InputError("tune's settings= is a TuneSettings (the T2 grid and tolerances); give how runs "

@@ -69,13 +69,14 @@ def test_rhs_computes_each_joint_sine_and_cosine_once(rendered, module, n, rhs):
 
 def test_changing_a_template_changes_the_inputs_hash(tmp_path, monkeypatch):
     import beetleleg_gen.derive.codegen as cg
+    import beetleleg_gen.derive.fingerprint as fp
     from beetleleg_gen.derive.spec import load_spec, MODELS_DIR
 
     spec = load_spec(MODELS_DIR / "two_link.toml")
     before = cg.inputs_hash(spec)
     fake = tmp_path / "templates"
-    shutil.copytree(cg.TEMPLATE_DIR, fake)
-    monkeypatch.setattr(cg, "TEMPLATE_DIR", fake)
+    shutil.copytree(fp.TEMPLATE_DIR, fake)
+    monkeypatch.setattr(fp, "TEMPLATE_DIR", fake)
     assert cg.inputs_hash(spec) == before                 # a copy hashes the same
     run = fake / "solver" / "run.jinja"
     run.write_text(run.read_text() + "\n")

@@ -23,11 +23,13 @@ import argparse
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 from beetleleg_gen.batch import max_threads, run_batch, set_threads
 from beetleleg_gen.cli import ArgumentParser
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import check_finite, get_model, model_names
+from beetleleg_gen.model_cache import load_model
 from beetleleg_gen.output import OutputFolder
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_STEP_MS, RunSettings
 from beetleleg_gen.sweep.custom import CustomGrid, custom_sweep
@@ -83,6 +85,9 @@ def build_parser() -> ArgumentParser:
     g = ap.add_argument_group("what to run")
     g.add_argument("--model", action="append", metavar="NAME[,NAME]",
                    help=f"model(s), repeatable or comma-separated: {', '.join(model_names())} (default: all)")
+    g.add_argument("--spec", action="append", metavar="PATH", type=Path,
+                   help="a spec file (any path) to sweep as well as / instead of --model: derived, checked and "
+                        "cached on first use; repeatable; a custom sweep (give --x-mm, --y-mm, --torque/--tune)")
     g.add_argument("--x-mm", metavar="VALUES", help="initial body x, mm forward of the foot (list or range)")
     g.add_argument("--y-mm", metavar="VALUES", help="initial body y, mm above the foot (list or range)")
     g.add_argument("--torque", metavar="VALUES", help="knee torques T2 to run, dyne*cm (list or range)")
@@ -191,15 +196,31 @@ def warm_up(models) -> float:
     """Compile (or load from numba's cache) every kernel a sweep uses; returns the seconds it took."""
     t0 = time.perf_counter()
     for model in models:
-        run_batch(model, 6.0, 8.0, 1400.0)
-        tune(model, [6.0], [8.0], settings=TuneSettings(T2_lo=1000.0, T2_hi=2000.0, T2_step=500.0))
+        m = get_model(model)
+        x, y = 6.0, 8.0
+        try:
+            run_batch(m, x, y, 1400.0 if m.driven else 0.0)
+            if m.driven:
+                tune(m, [x], [y], settings=TuneSettings(T2_lo=1000.0, T2_hi=2000.0, T2_step=500.0))
+        except InputError:      # a spec's model that cannot start at (6, 8): its first real batch compiles it
+            pass
     return time.perf_counter() - t0
 
 
 def main(argv=None) -> int:
     """Run the sweep the arguments ask for and write it into ``--out``; returns the exit status (0)."""
     args = build_parser().parse_args(argv)
-    models = parse_models(args.model)
+    models = parse_models(args.model) if args.model or not args.spec else []
+    specs = {}
+    for path in args.spec or []:
+        name = load_model(path).name
+        if name in models:
+            raise InputError(f"--spec {path}: model {name!r} is already in the sweep; give each model once")
+        models.append(name)
+        specs[name] = str(path)
+    if specs and not _is_custom(args):
+        raise InputError("--spec runs a custom sweep: give --x-mm and --y-mm with --torque and/or --tune "
+                         "(the thesis study is of the shipped models)")
     formats = parse_formats(args.format)
     run_settings, tune_settings = _settings_of(args)
     threads = set_threads(run_settings.threads)
@@ -211,6 +232,8 @@ def main(argv=None) -> int:
     progress = Progress(args.progress or sys.stderr.isatty())
     with out:
         meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
+        if specs:
+            meta["spec_files"] = specs
         if grid is not None:
             study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
                                  progress=progress, count=count)
