@@ -11,6 +11,10 @@ its command line); its function of the same name runs one case:
 >>> r = simulate("three-link", 6, 8, 1400, friction=10)
 >>> r.stop_reason
 'joint3_slip'
+
+A leg of your own is a spec file anywhere: ``beetleleg_gen.load_model("my_leg.toml")``
+derives, checks and caches it (:mod:`beetleleg_gen.model_cache`) and returns a model
+that ``simulate`` takes like a name (or give ``spec="my_leg.toml"``).
 """
 
 import sys as _sys
@@ -26,6 +30,7 @@ _EXPORTS = {
     "InputError": "beetleleg_gen.errors",
     "Model": "beetleleg_gen.kernels",
     "get_model": "beetleleg_gen.kernels",
+    "load_model": "beetleleg_gen.model_cache",
     "model_names": "beetleleg_gen.kernels",
     "RunResult": "beetleleg_gen.simulate",
 }
