@@ -5,7 +5,9 @@ whose inner loops must be specialised to it (the RK4 step, the run loop, the
 batch drivers: ``beetleleg_gen/derive/templates/solver/``). What does not depend on
 the model lives here and is called from those kernels: the in-step root finder
 (:mod:`.roots`), the torque tuner's scan and Brent refinement (:mod:`.tuning`),
-and the interface layouts both sides share (:mod:`.layout`).
+the interface layouts both sides share (:mod:`.layout`), and a sin/cos that LLVM
+can vectorise, identical on every machine (:mod:`.trig`; opt-in:
+``CodegenConfig(trig="poly")``).
 
 numba caches a compiled kernel together with the code it calls but checks only
 the kernel's own file for changes. So the generated modules record
@@ -23,7 +25,7 @@ from pathlib import Path
 __all__ = ["SOURCES", "source_hash"]
 
 #: the modules of this package that generated kernels compile against
-SOURCES = ("layout.py", "roots.py", "tuning.py")
+SOURCES = ("layout.py", "roots.py", "tuning.py", "trig.py")
 
 
 def source_hash() -> str:

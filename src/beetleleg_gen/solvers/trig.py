@@ -1,0 +1,202 @@
+"""sin and cos that LLVM can vectorise: branch-free range reduction plus minimax polynomials.
+
+numba's ``math.sin``/``math.cos`` become calls of ``llvm.sin.f64``, i.e. of the C library's
+scalar ``sin``: on a machine without SVML (the pip llvmlite) a loop over them never vectorises,
+and their last bit depends on the glibc. The functions here are plain IEEE arithmetic -- no call,
+no branch, no table -- so inlined into a loop LLVM turns them into packed (ymm/zmm) instructions,
+and every machine computes the same bits: the scalar and the lane kernels that use them are
+bit-identical to each other.
+
+The method (fdlibm's, restated branch-free):
+
+1. **Reduction.** ``k = rint(x * 2/pi)`` (the 1.5 * 2**52 rounding trick: round to nearest even,
+   no call) and ``r = x - k*pi/2`` in three Cody--Waite steps with :data:`PIO2_1`, :data:`PIO2_2`,
+   :data:`PIO2_3` (the leading 33 bits of each successive remainder of pi/2, so ``k * PIO2_i`` is
+   exact for ``|k| < 2**20``), each step carrying its rounding error into a tail, which gives ``r``
+   as a double-double ``r + rt`` to about 2**-150 relative to pi/2 -- enough for every double below
+   :data:`X_MAX` (the worst case there, the double nearest a multiple of pi/2, cancels 61 bits).
+2. **Kernels** on ``|r| <= pi/4``: sin by a degree-13 odd polynomial, cos by a degree-14 even
+   one, fdlibm's minimax coefficients (error of the polynomials below 2**-57 relative), the tail
+   ``rt`` added in first order; cos's ``1 - r*r/2`` formed exactly (``w = 1 - hz`` plus the
+   rounding error ``(1 - w) - hz``), which is what keeps it within an ulp without fdlibm's branch.
+3. **Quadrant.** ``k mod 4`` picks sin or cos of ``r`` and the sign, by selects (``a if c else b``
+   on floats compiles to a ``select``, vectorisable), never by a branch.
+
+Beyond :data:`X_MAX` (about 1.6e6 rad: a diverged run, never a joint angle) the reduction is not
+exact and the result is NaN, as for an infinite or NaN argument: a run reaching it ends
+``non_finite``.
+
+Accuracy, measured against ``mpmath`` (``python -m beetleleg_gen.bench.trig``): at most 1 ulp
+(the correctly rounded result or its neighbour) on the reduced range and over ``|x| <= 100``;
+the test ``tests/runtime/test_trig.py`` pins it on a dense deterministic sample.
+
+Examples
+--------
+>>> import math
+>>> vsin(0.5) == math.sin(0.5), vcos(0.0), vsin(-0.0)
+(True, 1.0, -0.0)
+>>> abs(vsin(100.0) - math.sin(100.0)) <= math.ulp(math.sin(100.0))
+True
+>>> math.isnan(vcos(math.inf)), math.isnan(vsin(2.0 * X_MAX))
+(True, True)
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = ["vsin", "vcos", "X_MAX", "INV_PIO2", "PIO2_1", "PIO2_2", "PIO2_3", "PIO2_3T",
+           "SIN_COEFFS", "COS_COEFFS", "sin_array", "cos_array"]
+
+#: 2/pi rounded to double
+INV_PIO2 = float.fromhex("0x1.45f306dc9c883p-1")
+#: pi/2 ~ PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T: PIO2_1 the leading 33 bits of pi/2, PIO2_2 those of the
+#: remainder, PIO2_3 those of the next (so k * PIO2_i is exact for |k| < 2**20), PIO2_3T the rest rounded
+PIO2_1 = float.fromhex("0x1.921fb54400000p+0")
+PIO2_2 = float.fromhex("0x1.0b4611a600000p-34")
+PIO2_3 = float.fromhex("0x1.3198a2e000000p-69")
+PIO2_3T = float.fromhex("0x1.b839a252049c1p-104")
+#: the reduction is exact for |x| below this: 2**20 * pi/2 (rad)
+X_MAX = 1647099.3291652855
+#: rint(t) = (t + ROUND) - ROUND for |t| < 2**51 in round-to-nearest
+_ROUND = 6755399441055744.0
+
+#: sin(r) ~ r + S1 r^3 + ... + S6 r^13 on |r| <= pi/4 (fdlibm's minimax coefficients)
+SIN_COEFFS = tuple(float.fromhex(h) for h in (
+    "-0x1.5555555555549p-3", "0x1.111111110f8a6p-7", "-0x1.a01a019c161d5p-13",
+    "0x1.71de357b1fe7dp-19", "-0x1.ae5e68a2b9cebp-26", "0x1.5d93a5acfd57cp-33"))
+#: cos(r) ~ 1 - r^2/2 + C1 r^4 + ... + C6 r^14 on |r| <= pi/4 (fdlibm's minimax coefficients)
+COS_COEFFS = tuple(float.fromhex(h) for h in (
+    "0x1.555555555554cp-5", "-0x1.6c16c16c15177p-10", "0x1.a01a019cb1590p-16",
+    "-0x1.27e4f809c52adp-22", "0x1.1ee9ebdb4b1c4p-29", "-0x1.8fae9be8838d4p-37"))
+_S1, _S2, _S3, _S4, _S5, _S6 = SIN_COEFFS
+_C1, _C2, _C3, _C4, _C5, _C6 = COS_COEFFS
+
+
+@njit(cache=False, inline='always')
+def _two_diff(a, b):
+    """``(d, e)`` with ``d = fl(a - b)`` and ``a - b = d + e`` exactly (Knuth's TwoSum, any order)."""
+    d = a - b
+    bb = a - d
+    e = (a - (d + bb)) + (bb - b)
+    return d, e
+
+
+@njit(cache=False, inline='always')
+def _reduce(x):
+    """``(r, rt, k)``: ``x = k*pi/2 + r + rt`` with ``|r| <= ~pi/4``, ``rt`` the tail, ``k`` a float."""
+    k = (x * INV_PIO2 + _ROUND) - _ROUND
+    r1 = x - k * PIO2_1                    # exact: Sterbenz, and k * PIO2_1 is exact
+    a, e2 = _two_diff(r1, k * PIO2_2)      # k * PIO2_i exact for |k| < 2**20
+    b, e3 = _two_diff(a, k * PIO2_3)
+    tail = (e2 + e3) - k * PIO2_3T
+    r = b + tail
+    return r, (b - r) + tail, k
+
+
+@njit(cache=False, inline='always')
+def _kernels(x):
+    """``(sin(r), cos(r), k)`` of the reduced argument of ``x``."""
+    r, rt, k = _reduce(x)
+    z = r * r
+    w = z * z
+    v = z * r
+    ps = _S2 + z * (_S3 + z * _S4) + z * w * (_S5 + z * _S6)
+    s = r - ((z * (0.5 * rt - v * ps) - rt) - v * _S1)
+    pc = z * (_C1 + z * (_C2 + z * _C3)) + w * w * (_C4 + z * (_C5 + z * _C6))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    c = w + (((1.0 - w) - hz) + (z * pc - r * rt))
+    return s, c, k
+
+
+@njit(cache=False, inline='always')
+def _quadrant(k):
+    """``(swap, negate sin, negate cos)`` of the quadrant ``k mod 4`` (k a float integer)."""
+    q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)      # k - 4 rint(k/4): -2, -1, 0, 1 or 2
+    q = q + 4.0 if q < 0.0 else q                      # 0, 1, 2, 3 (2 twice)
+    swap = q == 1.0 or q == 3.0
+    return swap, q >= 2.0, q == 1.0 or q == 2.0
+
+
+@njit(cache=False, inline='always')
+def vsin(x):
+    """sin(x), within 1 ulp for ``|x| < X_MAX`` (NaN beyond, as for inf and NaN).
+
+    Parameters
+    ----------
+    x : float
+        Angle (rad).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> vsin(1.0) == 0.8414709848078965
+    True
+    """
+    s, c, k = _kernels(x)
+    swap, neg_s, _ = _quadrant(k)
+    v = c if swap else s
+    v = -v if neg_s else v
+    v = x if x == 0.0 else v               # keeps the sign of zero
+    return v if abs(x) < X_MAX else math.nan
+
+
+@njit(cache=False, inline='always')
+def vcos(x):
+    """cos(x), within 1 ulp for ``|x| < X_MAX`` (NaN beyond, as for inf and NaN).
+
+    Parameters
+    ----------
+    x : float
+        Angle (rad).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> vcos(1.0) == 0.5403023058681398
+    True
+    """
+    s, c, k = _kernels(x)
+    swap, _, neg_c = _quadrant(k)
+    v = s if swap else c
+    v = -v if neg_c else v
+    return v if abs(x) < X_MAX else math.nan
+
+
+@njit(cache=False)
+def sin_array(xs, out):
+    """``out[i] = vsin(xs[i])``: a loop LLVM vectorises (see ``python -m beetleleg_gen.bench.trig``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> xs = np.array([0.0, 1.0, -2.5]); out = np.empty(3)
+    >>> sin_array(xs, out); bool(np.all(np.abs(out - np.sin(xs)) <= np.spacing(np.abs(np.sin(xs)))))
+    True
+    """
+    for i in range(xs.shape[0]):
+        out[i] = vsin(xs[i])
+
+
+@njit(cache=False)
+def cos_array(xs, out):
+    """``out[i] = vcos(xs[i])``, as :func:`sin_array`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> xs = np.array([0.0, 1.0, -2.5]); out = np.empty(3)
+    >>> cos_array(xs, out); float(out[0])
+    1.0
+    """
+    for i in range(xs.shape[0]):
+        out[i] = vcos(xs[i])
