@@ -8,20 +8,24 @@
  * (gitignored), twice, the two at once:
  *
  *   gcc -O3 -march=native -DLEG_PART_SCALAR   -c leg_rk4.c            one run after another
- *   gcc -O3 -march=native -DLEG_PART_LOCKSTEP -fopenmp -fno-math-errno
- *       -fno-builtin-sin -fno-builtin-cos -c leg_rk4.c                 groups of LANES runs in lock-step
+ *   gcc -O3 -march=native -DLEG_PART_LOCKSTEP -fopenmp -fno-math-errno -fno-builtin-sin -fno-builtin-cos
+ *       -mprefer-vector-width=512 -c leg_rk4.c                         LANES runs per thread in lock-step
  *   gcc -shared ... -lmvec -lm -o libleg_rk4.so
  *
  * and calls it through ctypes; the bench checks every result against a converged reference before it
  * times anything. The lock-step build declares sin and cos as SIMD functions so that gcc calls glibc's
- * vector versions (libmvec, <= 4 ulp) on a whole group at once; the scalar build keeps gcc's builtins
- * (sin and cos of one angle fused into sincos).
+ * vector versions (libmvec _ZGVeN8v_sin / _ZGVeN8v_cos, <= 4 ulp) on a whole vector of 8 lanes at once
+ * (no -ffast-math: the arithmetic stays IEEE); -mprefer-vector-width=512 because gcc otherwise splits
+ * each 8-lane loop into two 256-bit halves on AVX-512 machines. The scalar build keeps gcc's builtins
+ * (sin and cos of one angle fused into sincos). The lock-step build is the machine's ceiling for these
+ * runs: every lane is refilled with the next case when its run stops, so lanes idle only at the very end.
  *
  * Exported, per model (two_link: all joints free; three_link_locked: joint 3 locked, stop on slip):
  *   void   <m>_rhs(y, p, tau, dy, aux)                         one right-hand side
  *   double <m>_rhs_loop(n, y0, p, tau)                         n right-hand sides (cost per evaluation)
  *   void   <m>_run_many(n, y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs)
- *   void   <m>_run_lockstep(n, y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs, nthreads)
+ *   long   <m>_run_lockstep(n, y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs, nthreads)
+ *                                                              returns the vector steps taken
  * Arrays are C-contiguous doubles, one row per run; outs rows are OUT_FIELDS (9 values; rows = 0).
  */
 

@@ -14,11 +14,12 @@
  *
  * Two builds of the same text (leg_rk4.c is compiled twice):
  *   LEG_PART_SCALAR    <MODEL>_rhs, <MODEL>_run_many: one run after another, scalar code.
- *   LEG_PART_LOCKSTEP  <MODEL>_run_lockstep: groups of LANES runs stepped in lock-step, the state kept
- *                      as struct-of-arrays Y[i][lane] so that gcc vectorises the right-hand side across
- *                      runs (sin/cos through glibc's libmvec); a run whose stop fires leaves the group
- *                      (its root finding is scalar), the others go on. Groups are spread over threads
- *                      with OpenMP when built with -fopenmp.
+ *   LEG_PART_LOCKSTEP  <MODEL>_run_lockstep: LANES runs per thread stepped in lock-step, the state kept
+ *                      as struct-of-arrays Y[i][lane] so that gcc vectorises the RK4 step, the right-hand
+ *                      side (sin/cos through glibc's libmvec) and the stop constraints across runs; when a
+ *                      lane's run stops (rare) its stop is located by the scalar code and the lane is
+ *                      refilled with the next case (taken in input order from a counter the threads share),
+ *                      the others go on. One set of lanes per OpenMP thread.
  */
 
 #define NS (2 * NJ)
@@ -213,7 +214,8 @@ void FN(run_many)(long n, const double *y0s, const double *ps, const double *tau
 
 #ifdef LEG_PART_LOCKSTEP
 
-/* Right-hand side of every lane of a group: the same body, indexed [component][lane]. */
+/* Right-hand side of every lane: the same body, indexed [component][lane]; sin and cos of a whole
+ * vector at once through libmvec (_ZGVeN8v_sin, _ZGVeN8v_cos with AVX-512). */
 static inline void FN(rhs_lanes)(const double Y[NS][LANES], const double P[NP][LANES], const double TAU[NT][LANES],
                                  double DY[NS][LANES], double AUX[3][LANES])
 {
@@ -233,127 +235,185 @@ static inline void FN(rhs_lanes)(const double Y[NS][LANES], const double P[NP][L
     }
 }
 
-static void FN(group)(long n0, int m, const double *y0s, const double *ps, const double *taus, const double *t_fs,
-                      const double *stops, double h, double t_max, double *y_ends, double *outs)
+/* The vector state of one thread's lanes: current (Y, K1, AUX, G) and after the step (YN, K1N, AUXN, GN). */
+typedef struct {
+    double Y[NS][LANES], K1[NS][LANES], AUX[3][LANES], G[NCON][LANES];
+    double YN[NS][LANES], K1N[NS][LANES], AUXN[3][LANES], GN[NCON][LANES];
+    double K2[NS][LANES], K3[NS][LANES], K4[NS][LANES], TMP[NS][LANES], AUXT[3][LANES];
+    double P[NP][LANES], TAU[NT][LANES], TF[LANES], X0[LANES], Y0[LANES];
+    long CASE[LANES], STEP[LANES], FIRED[LANES];
+} FN(lanes_t);
+
+/* Lane l takes the next case from *next (shared by the threads); a case stopped at its start is written
+ * at once and the next one taken. With no case left the lane idles (CASE = -1). Returns 1 if it got one. */
+static int FN(fill)(FN(lanes_t) *L, int l, long n, long *next, const double *y0s, const double *ps,
+                    const double *taus, const double *t_fs, const double *stops, double *y_ends, double *outs)
 {
-    double Y[NS][LANES], YN[NS][LANES], K1[NS][LANES], K1N[NS][LANES], K2[NS][LANES], K3[NS][LANES],
-        K4[NS][LANES], TMP[NS][LANES], AUX[3][LANES], AUXN[3][LANES], AUXT[3][LANES];
-    double P[NP][LANES], TAU[NT][LANES], TF[LANES], G[NCON][LANES], X0[LANES], Y0[LANES];
-    int active[LANES];
-    int nactive = 0;
-    /* lanes beyond m repeat the group's first run and are inactive from the start */
-    for (int l = 0; l < LANES; l++) {
-        const long r = n0 + (l < m ? l : 0);
-        for (int i = 0; i < NS; i++) Y[i][l] = y0s[r * NS + i];
-        for (int i = 0; i < NP; i++) P[i][l] = ps[r * NP + i];
-        for (int i = 0; i < NT; i++) TAU[i][l] = taus[r * NT + i];
-        TF[l] = t_fs[r];
-    }
-    FN(rhs_lanes)(Y, P, TAU, K1, AUX);
-    for (int l = 0; l < LANES; l++) {
-        double y[NS], aux[3], g[NCON];
-        for (int i = 0; i < NS; i++) y[i] = Y[i][l];
-        for (int i = 0; i < 3; i++) aux[i] = AUX[i][l];
-        FN(con)(y, aux, stops, TF[l], g);
-        for (int c = 0; c < NCON; c++) G[c][l] = g[c];
-        X0[l] = aux[1];
-        Y0[l] = aux[2];
-        active[l] = 0;
-        if (l >= m) continue;
+    for (;;) {
+        long r;
+#pragma omp atomic capture
+        r = (*next)++;
+        if (r >= n) {
+            L->CASE[l] = -1;
+            return 0;
+        }
+        double y[NS], k1[NS], aux[3], g[NCON];
+        for (int i = 0; i < NS; i++) y[i] = y0s[r * NS + i];
+        FN(rhs1)(y, ps + r * NP, taus + r * NT, k1, aux);
+        FN(con)(y, aux, stops, t_fs[r], g);
         int reason = 0;
         for (int c = 0; c < NCON; c++)
             if (g[c] <= 0.0) { reason = c + 1; break; }
         if (reason) {
-            for (int i = 0; i < NS; i++) y_ends[(n0 + l) * NS + i] = y[i];
-            FN(write_out)(outs + (n0 + l) * 9, reason, 0.0, X0[l], Y0[l], aux, 0);
-        } else {
-            active[l] = 1;
-            nactive++;
+            for (int i = 0; i < NS; i++) y_ends[r * NS + i] = y[i];
+            FN(write_out)(outs + r * 9, reason, 0.0, aux[1], aux[2], aux, 0);
+            continue;
+        }
+        for (int i = 0; i < NS; i++) { L->Y[i][l] = y[i]; L->K1[i][l] = k1[i]; }
+        for (int i = 0; i < 3; i++) L->AUX[i][l] = aux[i];
+        for (int c = 0; c < NCON; c++) L->G[c][l] = g[c];
+        for (int i = 0; i < NP; i++) L->P[i][l] = ps[r * NP + i];
+        for (int i = 0; i < NT; i++) L->TAU[i][l] = taus[r * NT + i];
+        L->TF[l] = t_fs[r];
+        L->X0[l] = aux[1];
+        L->Y0[l] = aux[2];
+        L->CASE[l] = r;
+        L->STEP[l] = 0;
+        return 1;
+    }
+}
+
+/* One thread's LANES lanes, each refilled with the next case as its run stops, until no case is left.
+ * Per step: RK4 of all lanes and the stop constraints of all lanes, vectorised; only when a lane has
+ * stopped (or reached t_max) the scalar code locates its stop inside the step, writes its result and
+ * refills it. Returns the vector steps taken (lane utilisation = run steps / (LANES * vector steps)). */
+static long FN(lanes)(long n, long *next, const double *y0s, const double *ps, const double *taus,
+                      const double *t_fs, const double *stops, double h, double t_max, double *y_ends,
+                      double *outs)
+{
+    FN(lanes_t) L_, *L = &L_;
+    int nactive = 0;
+    for (int l = 0; l < LANES; l++) {
+        for (int i = 0; i < NS; i++) { L->Y[i][l] = 0.0; L->K1[i][l] = 0.0; }
+        for (int i = 0; i < 3; i++) L->AUX[i][l] = 0.0;
+        for (int i = 0; i < NP; i++) L->P[i][l] = 1.0;
+        for (int i = 0; i < NT; i++) L->TAU[i][l] = 0.0;
+        L->TF[l] = 0.0;
+        nactive += FN(fill)(L, l, n, next, y0s, ps, taus, t_fs, stops, y_ends, outs);
+    }
+    /* an idle lane computes a copy of an active one (finite, unused) */
+    for (int l = 0; l < LANES; l++) {
+        if (L->CASE[l] >= 0) continue;
+        for (int m = 0; m < LANES; m++) {
+            if (L->CASE[m] < 0) continue;
+            for (int i = 0; i < NS; i++) { L->Y[i][l] = L->Y[i][m]; L->K1[i][l] = L->K1[i][m]; }
+            for (int i = 0; i < NP; i++) L->P[i][l] = L->P[i][m];
+            for (int i = 0; i < NT; i++) L->TAU[i][l] = L->TAU[i][m];
+            L->TF[l] = L->TF[m];
+            break;
         }
     }
     const long nmax = (long)ceil(t_max / h);
     const double hh = 0.5 * h, h6 = h / 6.0;
-    long step = 0;
-    for (; step < nmax && nactive > 0; step++) {
-        /* one RK4 step of every lane, vectorised across lanes */
+    const double tmax_stop = stops[2 * NJ];
+    long vsteps = 0;
+    while (nactive > 0) {
+        vsteps++;
         for (int i = 0; i < NS; i++)
 #pragma omp simd
-            for (int l = 0; l < LANES; l++) TMP[i][l] = Y[i][l] + hh * K1[i][l];
-        FN(rhs_lanes)(TMP, P, TAU, K2, AUXT);
+            for (int l = 0; l < LANES; l++) L->TMP[i][l] = L->Y[i][l] + hh * L->K1[i][l];
+        FN(rhs_lanes)(L->TMP, L->P, L->TAU, L->K2, L->AUXT);
         for (int i = 0; i < NS; i++)
 #pragma omp simd
-            for (int l = 0; l < LANES; l++) TMP[i][l] = Y[i][l] + hh * K2[i][l];
-        FN(rhs_lanes)(TMP, P, TAU, K3, AUXT);
+            for (int l = 0; l < LANES; l++) L->TMP[i][l] = L->Y[i][l] + hh * L->K2[i][l];
+        FN(rhs_lanes)(L->TMP, L->P, L->TAU, L->K3, L->AUXT);
         for (int i = 0; i < NS; i++)
 #pragma omp simd
-            for (int l = 0; l < LANES; l++) TMP[i][l] = Y[i][l] + h * K3[i][l];
-        FN(rhs_lanes)(TMP, P, TAU, K4, AUXT);
+            for (int l = 0; l < LANES; l++) L->TMP[i][l] = L->Y[i][l] + h * L->K3[i][l];
+        FN(rhs_lanes)(L->TMP, L->P, L->TAU, L->K4, L->AUXT);
         for (int i = 0; i < NS; i++)
 #pragma omp simd
             for (int l = 0; l < LANES; l++)
-                YN[i][l] = Y[i][l] + h6 * (K1[i][l] + 2.0 * K2[i][l] + 2.0 * K3[i][l] + K4[i][l]);
-        FN(rhs_lanes)(YN, P, TAU, K1N, AUXN);
-        /* stops: scalar, per active lane */
+                L->YN[i][l] = L->Y[i][l] + h6 * (L->K1[i][l] + 2.0 * L->K2[i][l] + 2.0 * L->K3[i][l] + L->K4[i][l]);
+        FN(rhs_lanes)(L->YN, L->P, L->TAU, L->K1N, L->AUXN);
+        /* stop constraints of every lane, vectorised (the order of con()) */
+        long any = 0;
+#pragma omp simd reduction(|:any)
         for (int l = 0; l < LANES; l++) {
-            if (!active[l]) continue;
-            double y[NS], k1[NS], g[NCON], yn[NS], k1n[NS], auxn[3], gn[NCON], p[NP], tau[NT];
-            for (int i = 0; i < NS; i++) { yn[i] = YN[i][l]; }
-            for (int i = 0; i < 3; i++) auxn[i] = AUXN[i][l];
-            FN(con)(yn, auxn, stops, TF[l], gn);
-            int fired = 0;
-            for (int c = 0; c < NCON; c++) fired |= gn[c] <= 0.0;
-            if (!fired) {
-                for (int c = 0; c < NCON; c++) G[c][l] = gn[c];
-                continue;
+            long f = 0;
+            for (int j = 0; j < NJ; j++) {
+                L->GN[2 * j][l] = L->YN[j][l] - stops[2 * j];
+                L->GN[2 * j + 1][l] = stops[2 * j + 1] - L->YN[j][l];
             }
-            for (int i = 0; i < NS; i++) { y[i] = Y[i][l]; k1[i] = K1[i][l]; k1n[i] = K1N[i][l]; }
-            for (int c = 0; c < NCON; c++) g[c] = G[c][l];
-            for (int i = 0; i < NP; i++) p[i] = P[i][l];
-            for (int i = 0; i < NT; i++) tau[i] = TAU[i][l];
-            double best;
-            const int hit = FN(stop)(y, k1, g, gn, h, p, tau, TF[l], stops, yn, k1n, auxn, &best);
-            const long r = n0 + l;
-            for (int i = 0; i < NS; i++) y_ends[r * NS + i] = yn[i];
-            FN(write_out)(outs + r * 9, hit + 1, (double)step * h + best, X0[l], Y0[l], auxn, step + 1);
-            active[l] = 0;
-            nactive--;
+            L->GN[2 * NJ][l] = L->AUXN[2][l] - tmax_stop;
+#if FRICTION
+            L->GN[2 * NJ + 1][l] = L->TF[l] - L->AUXN[0][l];
+            L->GN[2 * NJ + 2][l] = L->TF[l] + L->AUXN[0][l];
+#endif
+            for (int c = 0; c < NCON; c++) f |= L->GN[c][l] <= 0.0;
+            f |= L->STEP[l] + 1 >= nmax;
+            f &= L->CASE[l] >= 0;
+            L->FIRED[l] = f;
+            any |= f;
         }
-        /* advance the lanes still running (a stopped lane keeps its last state: finite, unused) */
+        if (any) {
+            for (int l = 0; l < LANES; l++) {
+                if (!L->FIRED[l]) continue;
+                double y[NS], k1[NS], g[NCON], yn[NS], k1n[NS], auxn[3], gn[NCON], p[NP], tau[NT];
+                for (int i = 0; i < NS; i++) { y[i] = L->Y[i][l]; k1[i] = L->K1[i][l]; yn[i] = L->YN[i][l];
+                                               k1n[i] = L->K1N[i][l]; }
+                for (int i = 0; i < 3; i++) auxn[i] = L->AUXN[i][l];
+                for (int c = 0; c < NCON; c++) { g[c] = L->G[c][l]; gn[c] = L->GN[c][l]; }
+                for (int i = 0; i < NP; i++) p[i] = L->P[i][l];
+                for (int i = 0; i < NT; i++) tau[i] = L->TAU[i][l];
+                double best;
+                const int hit = FN(stop)(y, k1, g, gn, h, p, tau, L->TF[l], stops, yn, k1n, auxn, &best);
+                const long r = L->CASE[l], step = L->STEP[l];
+                for (int i = 0; i < NS; i++) y_ends[r * NS + i] = yn[i];
+                if (hit >= 0)
+                    FN(write_out)(outs + r * 9, hit + 1, (double)step * h + best, L->X0[l], L->Y0[l], auxn, step + 1);
+                else           /* ran to t_max */
+                    FN(write_out)(outs + r * 9, NCON + 1, (double)(step + 1) * h, L->X0[l], L->Y0[l], auxn, step + 1);
+                if (FN(fill)(L, l, n, next, y0s, ps, taus, t_fs, stops, y_ends, outs)) {
+                    /* the new case's start goes where the advance below reads from */
+                    for (int i = 0; i < NS; i++) { L->YN[i][l] = L->Y[i][l]; L->K1N[i][l] = L->K1[i][l]; }
+                    for (int i = 0; i < 3; i++) L->AUXN[i][l] = L->AUX[i][l];
+                    for (int c = 0; c < NCON; c++) L->GN[c][l] = L->G[c][l];
+                    L->STEP[l] = -1;
+                } else {
+                    nactive--;
+                }
+            }
+        }
+        /* advance every lane (an idle lane keeps computing its last, finite state) */
         for (int i = 0; i < NS; i++)
 #pragma omp simd
-            for (int l = 0; l < LANES; l++) {
-                Y[i][l] = active[l] ? YN[i][l] : Y[i][l];
-                K1[i][l] = active[l] ? K1N[i][l] : K1[i][l];
-            }
+            for (int l = 0; l < LANES; l++) { L->Y[i][l] = L->YN[i][l]; L->K1[i][l] = L->K1N[i][l]; }
         for (int i = 0; i < 3; i++)
 #pragma omp simd
-            for (int l = 0; l < LANES; l++) AUX[i][l] = active[l] ? AUXN[i][l] : AUX[i][l];
+            for (int l = 0; l < LANES; l++) L->AUX[i][l] = L->AUXN[i][l];
+        for (int c = 0; c < NCON; c++)
+#pragma omp simd
+            for (int l = 0; l < LANES; l++) L->G[c][l] = L->GN[c][l];
+#pragma omp simd
+        for (int l = 0; l < LANES; l++) L->STEP[l] += 1;
     }
-    for (int l = 0; l < LANES; l++) {
-        if (!active[l]) continue;   /* ran to t_max: stop reason max_time */
-        const long r = n0 + l;
-        double aux[3];
-        for (int i = 0; i < NS; i++) y_ends[r * NS + i] = Y[i][l];
-        for (int i = 0; i < 3; i++) aux[i] = AUX[i][l];
-        FN(write_out)(outs + r * 9, NCON + 1, (double)step * h, X0[l], Y0[l], aux, step);
-    }
+    return vsteps;
 }
 
-/* n runs in lock-step groups of LANES (in input order), groups spread over nthreads threads. */
-void FN(run_lockstep)(long n, const double *y0s, const double *ps, const double *taus, const double *t_fs,
+/* n runs on nthreads threads, LANES lanes per thread in lock-step, every lane refilled with the next case
+ * (in input order, shared by the threads) when its run stops. Returns the vector steps of all threads. */
+long FN(run_lockstep)(long n, const double *y0s, const double *ps, const double *taus, const double *t_fs,
                       const double *stops, double h, double t_max, double *y_ends, double *outs, int nthreads)
 {
-    const long ngroups = (n + LANES - 1) / LANES;
+    long next = 0, vsteps = 0;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+#pragma omp parallel num_threads(nthreads) reduction(+:vsteps)
 #else
     (void)nthreads;
 #endif
-    for (long gi = 0; gi < ngroups; gi++) {
-        const long n0 = gi * LANES;
-        const int m = (int)(n - n0 < LANES ? n - n0 : LANES);
-        FN(group)(n0, m, y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs);
-    }
+    vsteps += FN(lanes)(n, &next, y0s, ps, taus, t_fs, stops, h, t_max, y_ends, outs);
+    return vsteps;
 }
 
 #endif /* LEG_PART_LOCKSTEP */

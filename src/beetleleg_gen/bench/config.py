@@ -40,6 +40,7 @@ GOALS = {
     "parallel_speedup": 1.6,           # batch on 2 cores >= 1.6 x one thread (and bit-identical)
     "warm_second_process_s": 1.0,      # a second process waits < 1 s before its first run
     "cold_first_run_s": 3.0,           # first run with an empty numba cache < 3 s
+    "c_simd_vs_c_steps": 4.0,          # the C ceiling (lock-step lanes, libmvec) >= 4 x scalar C, 1 thread
 }
 #: cases per chunk for the dynamically scheduled batch row
 PRANGE_CHUNK = 4

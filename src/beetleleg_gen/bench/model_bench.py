@@ -232,10 +232,11 @@ class ModelBench:
             r = self.crun.decode(outs)
             self._add("sweep", f"c_simd_{t_}thread", go, len(sweep_c), int(st.sum()),
                       entry(chs, "sweep", threads=t_, lanes=cbuild.lanes,
-                            lane_utilisation=lane_utilisation(st, cbuild.lanes),
+                            lane_utilisation=lane_utilisation(st, cbuild.lanes, self.crun.vector_steps),
                             gate_at_this_thread_count=accuracy_gate(ref.xtravel_mm, r.xtravel_mm, ref.reasons,
                                                                     r.reasons),
-                            how=f"bench/leg_rk4.c lock-step groups of {cbuild.lanes} runs (SIMD), {t_} thread(s)"))
+                            how=f"bench/leg_rk4.c: {cbuild.lanes} runs per thread in lock-step (SIMD, libmvec sin/cos), "
+                                f"each lane refilled with the next case as its run stops, {t_} thread(s)"))
 
     def _plan_rhs_rows(self) -> None:
         """One right-hand side alone, in a compiled loop (each evaluation feeds the next, as RK4's stages do)."""

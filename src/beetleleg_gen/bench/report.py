@@ -22,7 +22,7 @@ import numpy as np
 
 from beetleleg_gen.bench import kernel_calls as kc
 from beetleleg_gen.bench.config import ACCURACY_MM, H_REF_MS, PRANGE_CHUNK
-from beetleleg_gen.bench.summary import get_field
+from beetleleg_gen.bench.summary import get_field, ratio
 
 __all__ = ["fmt", "table", "jsonable", "write_report"]
 
@@ -139,7 +139,10 @@ def _model_extra_lines(r: dict) -> list[str]:
     if r.get("c_simd_parallel_speedup") is not None:
         extra.append(f"C lock-step on 2 threads: {r['c_simd_parallel_speedup']:.2f}x one thread; lane "
                      f"utilisation "
-                     f"{get_field(con, 'c_simd_1thread', 'lane_utilisation'):.2f}")
+                     f"{get_field(con, 'c_simd_1thread', 'lane_utilisation'):.3f}")
+    if r.get("c_simd_ratio_to_c") is not None:
+        extra.append(f"C lock-step (the ceiling) on 1 thread: {r['c_simd_ratio_to_c']:.2f}x scalar C steps/s, "
+                     f"on 2: {fmt(ratio(get_field(con, 'c_simd_2thread', 'steps_per_s'), get_field(con, 'c_sweep', 'steps_per_s')), '.2f')}x")
     if r.get("batch_ratio_to_c_simd_1thread") is not None:
         extra.append(f"numba batch / C lock-step SIMD: {r['batch_ratio_to_c_simd_1thread']:.2f} on 1 thread, "
                      f"{fmt(r.get('batch_ratio_to_c_simd_2thread'), '.2f')} on all")

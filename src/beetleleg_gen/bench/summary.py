@@ -127,6 +127,7 @@ def _goals(res: dict, flat: dict) -> dict:
         goals["parallel_speedup"]["bit_identical"] = res["batch_bit_identical"]
         if not res["batch_bit_identical"]:
             goals["parallel_speedup"]["met"] = False
+    goal("c_simd_vs_c_steps", flat["c_simd_ratio_to_c"], GOALS["c_simd_vs_c_steps"], "no lock-step C")
     goals["batch_vs_c_simd"] = {"target": "stated", "met": None,
                                 "value_1thread": flat["batch_ratio_to_c_simd_1thread"],
                                 "value_all_threads": flat["batch_ratio_to_c_simd_2thread"]}
@@ -143,6 +144,9 @@ def _explain(res: dict) -> None:
         notes.append(f"goal numba >= {GOALS['numba_vs_solve_ivp_runs']:g}x the runs/s of lambdify + solve_ivp "
                      f"missed "
                      f"({g['value']:.1f}x, {g['by']})")
+    g = goals["c_simd_vs_c_steps"]
+    if g["met"] is False:
+        notes.append(_simd_note(res, g))
     g = goals["parallel_speedup"]
     if g["met"] is False:
         why = []
@@ -152,6 +156,21 @@ def _explain(res: dict) -> None:
             why.append(_parallel_limit(res, g))
         notes.append(f"goal parallel speed-up >= {GOALS['parallel_speedup']:g} missed ({g.get('by')}): "
                      + "; ".join(why))
+
+
+def _simd_note(res: dict, g: dict) -> str:
+    """Why the C ceiling (lock-step lanes) is below its goal: the machine's load, the lanes' use."""
+    e = res["contenders"].get("c_simd_1thread") or {}
+    other = (res.get("other_processes_cores_busy") or {}).get("sweep")
+    rng = e.get("steps_ratio_to_c_range")
+    txt = (f"goal C lock-step >= {GOALS['c_simd_vs_c_steps']:g}x scalar C steps/s on one thread missed "
+           f"({g['value']:.2f}x, {g['by']}"
+           + (f"; repeats {rng[0]:.2f}..{rng[1]:.2f}" if rng else "") + ")")
+    if other is not None:
+        txt += f": other processes kept {other:.1f} of the {os.cpu_count()} cores busy meanwhile"
+    if e.get("lane_utilisation") is not None:
+        txt += f"; lane utilisation {e['lane_utilisation']:.3f}"
+    return txt
 
 
 def _steps_note(res: dict) -> str:

@@ -1,6 +1,7 @@
 """The hand-written C of ``bench/`` as a contender: compile it with the machine's gcc, call it through
-ctypes (the scalar run loop and the lock-step SIMD groups on OpenMP threads), check its right-hand side
-against the generated one.
+ctypes (the scalar run loop, and the lock-step SIMD lanes on OpenMP threads: ``LANES`` runs per thread
+in one vector register, sin/cos by glibc's libmvec, each lane refilled with the next case when its run
+stops -- the machine's ceiling for these runs), check its right-hand side against the generated one.
 
 The C is frozen: its right-hand sides were transcribed from the specs of :data:`C_FROZEN_SPEC_SHA256`, and
 it keeps its own copy of the kernels' layouts (:data:`C_OUT_LAYOUT`, :func:`c_stops`; see
@@ -11,9 +12,9 @@ Examples
 >>> from pathlib import Path
 >>> build_c(Path("unused"), cc="no-such-compiler-xyz").reason
 "no C compiler 'no-such-compiler-xyz' on PATH"
->>> lane_utilisation(np.array([10, 10, 5, 5]), lanes=2)
+>>> lane_utilisation(np.array([10, 10, 5, 5]), lanes=2, vector_steps=15)
 1.0
->>> lane_utilisation(np.array([10, 5]), lanes=2)
+>>> lane_utilisation(np.array([10, 5]), lanes=2, vector_steps=10)
 0.75
 """
 
@@ -38,7 +39,7 @@ from beetleleg_gen.bench.gate import Results
 from beetleleg_gen.bench.machine import first_line
 
 __all__ = ["C_SOURCES", "C_FROZEN_SPEC_SHA256", "C_OUT_LAYOUT", "BASE_FLAGS", "LOCKSTEP_FLAGS", "CBuild",
-           "build_c", "c_stops", "CRuns", "check_c_rhs", "lane_utilisation"]
+           "build_c", "vector_math_symbols", "c_stops", "CRuns", "check_c_rhs", "lane_utilisation"]
 
 C_SOURCES = ("leg_rk4.c", "rk4_run.h", "two_link_rhs.h", "three_link_locked_rhs.h")
 #: spec hashes the frozen C right-hand sides were transcribed from (a change is noted, not fatal:
@@ -54,7 +55,9 @@ C_N_OUT = 9
 C_N_AUX = 3
 
 BASE_FLAGS = ["-O3", "-march=native", "-fPIC", "-std=gnu11"]
-LOCKSTEP_FLAGS = ["-fno-math-errno", "-fno-builtin-sin", "-fno-builtin-cos"]
+#: the lock-step build: sin/cos through libmvec (declared SIMD in leg_rk4.c; no -ffast-math), and 512-bit
+#: vectors (gcc prefers 256 on AVX-512 machines: then it calls the 4-lane _ZGVdN4v_sin twice per group)
+LOCKSTEP_FLAGS = ["-fno-math-errno", "-fno-builtin-sin", "-fno-builtin-cos", "-mprefer-vector-width=512"]
 
 
 @dataclass
@@ -69,11 +72,12 @@ class CBuild:
     openmp: bool = False
     lanes: int = 0
     reason: str | None = None
+    vector_math: list | None = None
 
     def to_dict(self) -> dict:
         return {"available": self.lib is not None, "library": self.path, "flags": self.flags,
                 "compiled_now": self.compiled_now, "compile_s": self.compile_s, "openmp": self.openmp,
-                "lanes": self.lanes, "skipped_because": self.reason}
+                "lanes": self.lanes, "vector_math": self.vector_math, "skipped_because": self.reason}
 
 
 def _flags_and_library(flags: dict, openmp: bool, version: str, sources: Path, build_dir: Path):
@@ -151,7 +155,21 @@ def build_c(build_dir: Path, cc: str = "gcc", sources: Path = C_DIR) -> CBuild:
     except OSError as exc:
         return CBuild(None, None, flags, reason=f"cannot load {lib_path}: {exc}")
     _declare(lib)
-    return CBuild(lib, str(lib_path), flags, compiled_now, compile_s, bool(lib.leg_openmp()), int(lib.leg_lanes()))
+    return CBuild(lib, str(lib_path), flags, compiled_now, compile_s, bool(lib.leg_openmp()), int(lib.leg_lanes()),
+                  vector_math=vector_math_symbols(lib_path))
+
+
+def vector_math_symbols(lib_path: Path) -> list | None:
+    """The libmvec functions the library calls (``_ZGVeN8v_sin``: AVX-512, 8 lanes), by ``nm -D``; None
+    when ``nm`` is missing."""
+    try:
+        r = subprocess.run(["nm", "-D", "--undefined-only", str(lib_path)], capture_output=True, text=True,
+                           timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if r.returncode != 0:
+        return None
+    return sorted({line.split()[-1].split("@")[0] for line in r.stdout.splitlines() if "_ZGV" in line})
 
 
 def _compiles(cc: str, extra: list[str], build_dir: Path) -> bool:
@@ -184,7 +202,7 @@ def _declare(lib) -> None:
         getattr(lib, f"{m}_run_many").argtypes = run
         getattr(lib, f"{m}_run_many").restype = None
         getattr(lib, f"{m}_run_lockstep").argtypes = run + [ctypes.c_int]
-        getattr(lib, f"{m}_run_lockstep").restype = None
+        getattr(lib, f"{m}_run_lockstep").restype = ctypes.c_long
 
 
 def _ptr(a: np.ndarray):
@@ -207,6 +225,8 @@ class CRuns:
         self.lib = build.lib
         self.prefix = bm.c_prefix
         self.stops = c_stops(limits)
+        #: vector steps (all threads) of the last lock-step call
+        self.vector_steps = 0
 
     def _fn(self, cases, h_s: float, kind: str, threads: int = 1):
         n = len(cases)
@@ -218,6 +238,10 @@ class CRuns:
         if kind == "run_lockstep":
             args.append(int(threads))
 
+            def go():
+                self.vector_steps = f(*args)
+            return go, y_ends, outs
+
         def go():
             f(*args)
         return go, y_ends, outs
@@ -227,7 +251,8 @@ class CRuns:
         return self._fn(cases, h_s, "run_many")
 
     def lockstep(self, cases, h_s: float, threads: int):
-        """``(go, y_ends, outs)``: every case in lock-step groups of ``lanes`` runs on ``threads`` threads."""
+        """``(go, y_ends, outs)``: every case through ``lanes`` lock-step lanes per thread on ``threads``
+        threads; ``go`` leaves the vector steps taken in :attr:`vector_steps`."""
         return self._fn(cases, h_s, "run_lockstep", threads)
 
     @staticmethod
@@ -268,8 +293,8 @@ def check_c_rhs(crun: CRuns, model, bm) -> dict:
     return {"states": 200, "max_rel_diff": worst, "agrees": worst < 1e-10}
 
 
-def lane_utilisation(steps: np.ndarray, lanes: int) -> float:
-    """Useful lane-steps over lane-steps computed, in groups of ``lanes`` consecutive runs."""
-    steps = np.asarray(steps, dtype=float)
-    done = sum(steps[i: i + lanes].max() * lanes for i in range(0, len(steps), lanes))
-    return float(steps.sum() / done) if done else float("nan")
+def lane_utilisation(steps: np.ndarray, lanes: int, vector_steps: int) -> float:
+    """Useful lane-steps (the runs' RK4 steps) over lane-steps computed (``lanes`` per vector step, as the
+    lock-step C counts them: lanes are refilled as runs stop, so only the last runs leave lanes idle)."""
+    done = float(lanes) * float(vector_steps)
+    return float(np.sum(steps) / done) if done else float("nan")
