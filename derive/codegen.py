@@ -47,6 +47,8 @@ __all__ = [
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED_DIR = ROOT / "generated"
 MODEL_TEMPLATE = "model.py.jinja"
+#: CodegenConfig.trig -> the functions called for sin and cos of one joint angle
+TRIG_FUNCTIONS = {"libm": ("math.sin", "math.cos"), "poly": ("vsin", "vcos")}
 INIT_TEMPLATE = "init.py.jinja"
 
 
@@ -76,6 +78,11 @@ class CodegenConfig:
     batch_lanes : int
         Batch kernels deal cases round-robin to this many lanes before prange
         splits the lanes among threads (load balance; results do not depend on it).
+    trig : str
+        The sine and cosine of the joint angles in the model's algebra: ``"libm"`` --
+        ``math.sin``/``math.cos`` (the C library's; never vectorised); ``"poly"`` --
+        :func:`beetleleg_gen.solvers.trig.vsin`/``vcos`` (within 1 ulp, branch-free, vectorisable,
+        the same bits on every machine). Results differ from ``"libm"`` in the last bits.
     """
 
     cache: bool = True
@@ -85,6 +92,11 @@ class CodegenConfig:
     event_maxiter: int = 200
     inline_cores: bool = True
     batch_lanes: int = 64
+    trig: str = "libm"
+
+    def __post_init__(self):
+        if self.trig not in TRIG_FUNCTIONS:
+            raise ValueError(f"CodegenConfig.trig must be one of {sorted(TRIG_FUNCTIONS)}, not {self.trig!r}")
 
 
 @dataclass
@@ -114,11 +126,11 @@ def inputs_hash(spec: Spec) -> str:
 class _Emitter:
     """Turns lists of ``(target, expression)`` into CSE'd lines of code."""
 
-    def __init__(self, eom: EquationsOfMotion):
+    def __init__(self, eom: EquationsOfMotion, config: CodegenConfig):
         ch = eom.chain
         self.eom = eom
         self.n = ch.n
-        self.basis = TrigBasis(ch.q)
+        self.basis = TrigBasis(ch.q, TRIG_FUNCTIONS[config.trig])
         self.printer = NumbaPrinter()
         self.params = {p.symbol: k for k, p in enumerate(ch.params)}
 
@@ -204,7 +216,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
     eom = EquationsOfMotion.from_spec(spec)
     ch = eom.chain
     n = ch.n
-    em = _Emitter(eom)
+    em = _Emitter(eom, config)
     kernels: list[Kernel] = []
     ijs = [(i, j) for i in range(n) for j in range(i, n)]
     mnames = [[f"M{min(i, j)}{max(i, j)}" for j in range(n)] for i in range(n)]

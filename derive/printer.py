@@ -69,10 +69,22 @@ class TrigBasis:
     ----------
     angles : sequence of sympy.Symbol
         The joint angles, in chain order.
+    functions : tuple of str
+        The names called for the sine and the cosine of one angle: ``("math.sin", "math.cos")``
+        (libm), or ``("vsin", "vcos")`` (:mod:`beetleleg_gen.solvers.trig`, which vectorises).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> t1 = sp.Symbol("theta1", real=True)
+    >>> b = TrigBasis([t1], ("vsin", "vcos"))
+    >>> b.prologue({b.symbol("s", 0, 0)}, {t1: "y[0]"})
+    ['s1 = vsin(y[0])']
     """
 
-    def __init__(self, angles):
+    def __init__(self, angles, functions=("math.sin", "math.cos")):
         self.angles = list(angles)
+        self.functions = tuple(functions)
         self.index = {a: i for i, a in enumerate(self.angles)}
         self._sym: dict[tuple[str, int, int], sp.Symbol] = {}
 
@@ -146,7 +158,7 @@ class TrigBasis:
         for kind, a, b in self._needed(set(used)):
             name = self.symbol(kind, a, b).name
             if a == b:
-                fn = "math.sin" if kind == "s" else "math.cos"
+                fn = self.functions[0] if kind == "s" else self.functions[1]
                 lines.append(f"{name} = {fn}({angle_code[self.angles[a]]})")
                 continue
             sp_, cp_ = self.symbol("s", a, b - 1).name, self.symbol("c", a, b - 1).name

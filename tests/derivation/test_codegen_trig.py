@@ -1,0 +1,56 @@
+"""CodegenConfig.trig: the default ("libm") renders math.sin/math.cos as before; "poly" renders the
+vectorisable beetleleg_gen.solvers.trig functions in every kernel of the model's algebra, and its
+kernels run to the same results within what the last bits of sin/cos can move them."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from beetleleg_gen.derive.codegen import CodegenConfig, render_model
+from beetleleg_gen.derive.spec import MODELS_DIR, load_spec
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return load_spec(MODELS_DIR / "three_link.toml")
+
+
+def test_an_unknown_trig_is_refused():
+    with pytest.raises(ValueError, match="trig"):
+        CodegenConfig(trig="svml")
+
+
+def test_default_calls_libm_and_poly_calls_the_vectorisable_functions(spec):
+    libm = render_model(spec)
+    poly = render_model(spec, CodegenConfig(trig="poly"))
+    assert "vsin(" not in libm and "from beetleleg_gen.solvers.trig" not in libm
+    assert "from beetleleg_gen.solvers.trig import vcos, vsin" in poly
+    # the model's algebra: every sin/cos of a joint angle (only initial_angles' angle wrap keeps libm)
+    calls = lambda src, fn: set(re.findall(rf"\b{fn}\((\w+\[?\d*\]?)\)", src))
+    assert calls(poly, "math.sin") == {"a0", "a1", "a2"} and calls(poly, "math.cos") == {"a0", "a1", "a2"}
+    assert calls(poly, "vsin") == calls(libm, "math.sin") - {"a0", "a1", "a2"}
+    assert calls(poly, "vcos") == calls(libm, "math.cos") - {"a0", "a1", "a2"}
+    # nothing else changes
+    strip = lambda src: re.sub(r"\bv(sin|cos)\(", r"math.\1(", src.replace(
+        "from beetleleg_gen.solvers.trig import vcos, vsin\n", ""))
+    assert strip(poly) == libm
+
+
+@pytest.mark.slow
+def test_poly_kernels_run_to_the_libm_results(tmp_path):
+    from beetleleg_gen.bench.trig_study import poly_models
+    from beetleleg_gen.kernels import _LOADED, get_model
+    from beetleleg_gen.simulate import simulate
+
+    before = simulate("three-link", 6, 8, 1400, friction=10, step_ms=0.1)
+    try:
+        poly_models(tmp_path, models=("three-link",))
+        assert "vsin" in vars(get_model("three-link").module)
+        after = simulate("three-link", 6, 8, 1400, friction=10, step_ms=0.1)
+    finally:
+        _LOADED.pop("three-link", None)
+    assert after.stop_reason == before.stop_reason
+    assert abs(after.time_ms - before.time_ms) < 1e-9
+    assert abs(after.xtravel_mm - before.xtravel_mm) < 1e-9 and abs(after.ytravel_mm - before.ytravel_mm) < 1e-9
