@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 25a37a152334f990f80964f2299dc9e42458ec7f6ab165587b24bb39ee0ae62f (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 388247d58a85dddb769e2b185122a92ff43db6e8899911ed6207bf16aad7f79f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '25a37a152334f990f80964f2299dc9e42458ec7f6ab165587b24bb39ee0ae62f'
+INPUTS_SHA256 = '388247d58a85dddb769e2b185122a92ff43db6e8899911ed6207bf16aad7f79f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '98ec7f30eaf5d53d8e93094d0cd9a585c23bb5b40c4255a423e4a40a343dad17'
+SOLVER_SHA256 = '3ece00eb3d8b09c55bc1ea2891e003cb7e5805f47d10cae988c6fc888a427532'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 2eacf173e6ff027435a02082ec4d06e4b71a6c9e5051ec324123fbc474dcab82 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 37b2ff652ace60ea9aaba59519dc687357b20829725207dfc076d37417bb49b7 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '2eacf173e6ff027435a02082ec4d06e4b71a6c9e5051ec324123fbc474dcab82'
+INPUTS_SHA256 = '37b2ff652ace60ea9aaba59519dc687357b20829725207dfc076d37417bb49b7'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '98ec7f30eaf5d53d8e93094d0cd9a585c23bb5b40c4255a423e4a40a343dad17'
+SOLVER_SHA256 = '3ece00eb3d8b09c55bc1ea2891e003cb7e5805f47d10cae988c6fc888a427532'
 
 N_JOINTS = 2
 N_STATE = 4

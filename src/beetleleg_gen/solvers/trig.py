@@ -117,8 +117,9 @@ def _quadrant(k):
     """``(swap, negate sin, negate cos)`` of the quadrant ``k mod 4`` (k a float integer)."""
     q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)      # k - 4 rint(k/4): -2, -1, 0, 1 or 2
     q = q + 4.0 if q < 0.0 else q                      # 0, 1, 2, 3 (2 twice)
-    swap = q == 1.0 or q == 3.0
-    return swap, q >= 2.0, q == 1.0 or q == 2.0
+    # bitwise | on the comparisons, not `or`: a short-circuit is a branch, which can keep a large loop
+    # around these functions from vectorising
+    return (q == 1.0) | (q == 3.0), q >= 2.0, (q == 1.0) | (q == 2.0)
 
 
 @njit(cache=False, inline='always')

@@ -1,0 +1,114 @@
+"""What the opt-in sin/cos (``CodegenConfig(trig="poly")``) changes in the thesis study's results.
+
+``python -m beetleleg_gen.bench.trig_study [--out DIR]`` renders the shipped models with
+``trig="poly"`` into a temporary folder (the checked-in ``generated/`` is left alone), registers them
+under their own names for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``,
+CSVs) and compares every row with the study of the default kernels (``tests/golden/sweep/``, which the
+default output reproduces byte for byte): per CSV and model, the largest absolute difference of every
+numeric column (``time_ms``, ``xtravel_mm``, ``T2`` of the tuned rows, ``value`` of the summary grids, the
+trajectories' columns ...; those that differ), and the rows whose stop reason or step count changed. It
+prints JSON (the sweep's own lines go to stderr). Needs the derivation stage (sympy, jinja2).
+
+Examples
+--------
+>>> compare_rows([{"model": "m", "time_ms": "1.0", "x": "2", "steps": "3"}],
+...              [{"model": "m", "time_ms": "1.5", "x": "2", "steps": "3"}])
+{'m': {'rows': 1, 'max_abs_diff': {'time_ms': 0.5}, 'changed_stop_or_steps': 0}}
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import importlib.util
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+from beetleleg_gen.bench.config import REPO
+
+__all__ = ["GOLDEN_SWEEP", "poly_models", "compare_rows", "trig_study"]
+
+#: the thesis study of the default kernels, byte for byte (tests/studies/test_golden_outputs.py)
+GOLDEN_SWEEP = REPO / "tests" / "golden" / "sweep"
+
+
+def poly_models(out_dir: Path, models=("two-link", "three-link")) -> dict:
+    """Render ``models`` with ``trig="poly"`` into ``out_dir`` and register them for this process;
+    returns ``{name: module path}``."""
+    from beetleleg_gen.derive.codegen import CodegenConfig, render_model
+    from beetleleg_gen.derive.spec import load_spec, model_paths
+    from beetleleg_gen.kernels import Model, register_model
+
+    specs = {s.name: s for s in (load_spec(p) for p in model_paths())}
+    paths = {}
+    for name in models:
+        spec = specs[name]
+        path = Path(out_dir) / f"{spec.module_name}_poly.py"
+        path.write_text(render_model(spec, CodegenConfig(trig="poly")), encoding="utf-8")
+        mod_name = f"beetleleg_gen_trig_study.{path.stem}"
+        ispec = importlib.util.spec_from_file_location(mod_name, path)
+        module = importlib.util.module_from_spec(ispec)
+        sys.modules[mod_name] = module
+        ispec.loader.exec_module(module)
+        register_model(Model(name, module))
+        paths[name] = str(path)
+    return paths
+
+
+def _float(text: str) -> float | None:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def compare_rows(ours: list[dict], theirs: list[dict]) -> dict:
+    """Per model: rows, the largest absolute difference of each numeric column that differs, and the rows
+    whose ``stop_reason`` or ``steps`` differ (rows matched by position: both come from the same study)."""
+    if len(ours) != len(theirs):
+        raise ValueError(f"{len(ours)} rows against {len(theirs)}")
+    out: dict = {}
+    for a, b in zip(ours, theirs):
+        m = out.setdefault(a.get("model", ""), {"rows": 0, "max_abs_diff": {}, "changed_stop_or_steps": 0})
+        m["rows"] += 1
+        for col in a:
+            x, y = _float(a.get(col)), _float(b.get(col))
+            if x is None or y is None or (math.isnan(x) and math.isnan(y)) or x == y:
+                continue
+            d = abs(x - y)
+            m["max_abs_diff"][col] = max(m["max_abs_diff"].get(col, 0.0), d)
+        if a.get("stop_reason") != b.get("stop_reason") or a.get("steps") != b.get("steps"):
+            m["changed_stop_or_steps"] += 1
+    return out
+
+
+def _read(path: Path) -> list[dict]:
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def trig_study(out: Path | None = None) -> dict:
+    """Run the thesis study with the poly kernels; its differences to the default study, per CSV."""
+    from beetleleg_gen.sweep import main
+
+    with tempfile.TemporaryDirectory() as tmp:
+        poly_models(Path(tmp))
+        target = Path(out) if out else Path(tmp) / "sweep"
+        with contextlib.redirect_stdout(sys.stderr):
+            status = main(["--out", str(target), "--format", "csv"])
+        if status != 0:
+            raise RuntimeError("the thesis study failed with the poly kernels")
+        report = {}
+        for golden in sorted(GOLDEN_SWEEP.glob("*.csv")):
+            ours = target / golden.name
+            report[golden.name] = {"bytes_equal": ours.read_bytes() == golden.read_bytes(),
+                                   **compare_rows(_read(ours), _read(golden))}
+    return report
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    print(json.dumps(trig_study(Path(args[1]) if args[:1] == ["--out"] else None), indent=1))
