@@ -25,6 +25,7 @@ import jinja2
 import sympy as sp
 
 from beetleleg_gen import solvers
+from beetleleg_gen.solvers.layout import AUX_FIELDS
 from beetleleg_gen.derive import fingerprint
 from beetleleg_gen.derive.equations import EquationsOfMotion
 from beetleleg_gen.derive.fingerprint import GENERATOR_SOURCES, TEMPLATE_DIR
@@ -83,6 +84,10 @@ class CodegenConfig:
         ``math.sin``/``math.cos`` (the C library's; never vectorised); ``"poly"`` --
         :func:`beetleleg_gen.solvers.trig.vsin`/``vcos`` (within 1 ulp, branch-free, vectorisable,
         the same bits on every machine). Results differ from ``"libm"`` in the last bits.
+    lane_width : int
+        0: no lane kernel. W > 0 (needs ``trig="poly"``): the module also has ``run_batch_lanes``,
+        W cases per block in lock-step in vector registers (8 float64 = AVX-512, 4 = AVX2), every
+        case's result bit for bit run()'s (``derive/templates/solver/lanes.jinja``).
     """
 
     cache: bool = True
@@ -93,10 +98,14 @@ class CodegenConfig:
     inline_cores: bool = True
     batch_lanes: int = 64
     trig: str = "libm"
+    lane_width: int = 0
 
     def __post_init__(self):
         if self.trig not in TRIG_FUNCTIONS:
             raise ValueError(f"CodegenConfig.trig must be one of {sorted(TRIG_FUNCTIONS)}, not {self.trig!r}")
+        if self.lane_width < 0 or (self.lane_width and self.trig != "poly"):
+            raise ValueError("CodegenConfig.lane_width > 0 needs trig='poly' (libm's sin and cos never "
+                             f"vectorise); got lane_width={self.lane_width!r}, trig={self.trig!r}")
 
 
 @dataclass
@@ -322,6 +331,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "n": n,
         "n_state": ns,
         "n_params": len(ch.params),
+        "n_aux": len(AUX_FIELDS),
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],
         "joint_names": [j.name for j in joints],
