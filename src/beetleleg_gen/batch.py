@@ -378,6 +378,8 @@ def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=N
     :func:`beetleleg_gen.convergence.refine`); progress is reported on the first call only."""
     ifc = m.interface
     kernel = m.kernel("run_batch")
+    if hasattr(m.module, "run_batch_lanes"):      # CodegenConfig(lane_width > 0): the same results, bit for bit
+        kernel = _lanes_kernel(m.kernel("run_batch_lanes"), m.module.LANE_WIDTH)
     calls = []
 
     def run_at(idx, h_s, t_max_s):
@@ -395,6 +397,15 @@ def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=N
         d["y_end"] = y_ends
         return d
     return run_at
+
+
+def _lanes_kernel(lanes, width: int):
+    """run_batch_lanes called as run_batch: all ``width`` lanes, two blocks of lanes per thread."""
+    def kernel(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
+        blocks = 2 * numba.get_num_threads()
+        lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width, blocks,
+              np.zeros(blocks, dtype=np.int64))
+    return kernel
 
 
 def timed_chunks(total: int, seconds: float = 0.5, first: int = 32):

@@ -54,3 +54,17 @@ def test_poly_kernels_run_to_the_libm_results(tmp_path):
     assert after.stop_reason == before.stop_reason
     assert abs(after.time_ms - before.time_ms) < 1e-9
     assert abs(after.xtravel_mm - before.xtravel_mm) < 1e-9 and abs(after.ytravel_mm - before.ytravel_mm) < 1e-9
+
+
+def test_lane_width_needs_the_vectorisable_trig():
+    with pytest.raises(ValueError, match="lane_width"):
+        CodegenConfig(lane_width=8)
+    with pytest.raises(ValueError, match="lane_width"):
+        CodegenConfig(trig="poly", lane_width=-1)
+
+
+def test_the_lane_kernel_is_rendered_only_when_asked_for(spec):
+    assert "run_batch_lanes" not in render_model(spec, CodegenConfig(trig="poly"))
+    src = render_model(spec, CodegenConfig(trig="poly", lane_width=4))
+    assert "\nLANE_WIDTH = 4\n" in src and "def run_batch_lanes(" in src
+    assert "def _lanes_stage_free(" in src and "def _lanes_stage_locked(" in src

@@ -37,6 +37,9 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
     ap.add_argument("--build-dir", default=None, help="where the C is compiled (default bench/build)")
     ap.add_argument("--no-one-time", action="store_true", help="skip the subprocess timings (derive, compile)")
+    ap.add_argument("--lanes", type=int, default=0, metavar="W",
+                    help="bench kernels rendered with trig='poly' and W lock-step lanes (run_batch_lanes; "
+                         "compiled first, in a temporary folder) instead of the checked-in ones")
     return ap
 
 
@@ -59,9 +62,11 @@ def settings_from_args(args) -> Settings:
     top = numba_threads()
     if not 0 <= args.threads <= top:
         raise InputError(f"--threads {args.threads} is not allowed: give 1..{top} (0: all)")
+    if not 0 <= args.lanes <= 64:
+        raise InputError(f"--lanes {args.lanes} is not allowed: give 1..64 (0: the checked-in kernels)")
     return Settings(quick=args.quick, repeats=repeats, min_time=min_time, threads=args.threads, c=not args.no_c,
                     cc=args.cc, build_dir=Path(args.build_dir) if args.build_dir else C_DIR / "build",
-                    one_time=not args.no_one_time)
+                    one_time=not args.no_one_time, lanes=args.lanes)
 
 
 def main(argv=None) -> int:

@@ -41,6 +41,9 @@ GOALS = {
     "warm_second_process_s": 1.0,      # a second process waits < 1 s before its first run
     "cold_first_run_s": 3.0,           # first run with an empty numba cache < 3 s
     "c_simd_vs_c_steps": 4.0,          # the C ceiling (lock-step lanes, libmvec) >= 4 x scalar C, 1 thread
+    "lanes_vs_c_steps_1thread": 3.0,   # the lane kernel (--lanes) >= 3 x scalar C steps/s on one thread
+    "lanes_vs_c_steps_all_threads": 5.5,   # ... and >= 5.5 x on two
+    "lanes_vs_c_simd": 0.65,           # ... and >= 0.65 x the C ceiling (1 and 2 threads)
 }
 #: cases per chunk for the dynamically scheduled batch row
 PRANGE_CHUNK = 4
@@ -83,7 +86,8 @@ class Settings:
     """How one bench runs (the command line's flags).
 
     ``threads`` 0 means all numba threads; ``c`` False skips the C contenders; ``one_time`` False skips the
-    subprocess timings (derive, cold and warm first runs).
+    subprocess timings (derive, cold and warm first runs); ``lanes`` W > 0 benches kernels rendered with
+    ``CodegenConfig(trig="poly", lane_width=W)`` (in a temporary folder) instead of the checked-in ones.
     """
 
     quick: bool = False
@@ -97,3 +101,4 @@ class Settings:
     rtol_list: tuple = RTOL_LIST
     solve_ivp_methods: tuple = SOLVE_IVP_METHODS
     one_time: bool = True
+    lanes: int = 0

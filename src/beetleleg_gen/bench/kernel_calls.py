@@ -126,6 +126,46 @@ def batch_kernel(model, mode: str) -> KernelCall | None:
     return None if fn is None else KernelCall(fn, model.interface.mode_code(mode))
 
 
+def lanes_kernel(model, mode: str) -> KernelCall | None:
+    """``run_batch_lanes(mode, y0s, ..., outs, width, blocks, vsteps)``, or None when the module has no lane
+    kernel (``CodegenConfig.lane_width`` 0, the default)."""
+    fn = getattr(model.module, "run_batch_lanes", None)
+    return None if fn is None else KernelCall(fn, model.interface.mode_code(mode))
+
+
+def lane_width(model) -> int:
+    """The module's ``LANE_WIDTH`` (0 without a lane kernel)."""
+    return int(getattr(model.module, "LANE_WIDTH", 0))
+
+
+def lanes_call(lanes: KernelCall, stops, n_out_: int, cases, h_s: float, t_max: float, width: int,
+               blocks: int):
+    """A function doing every case in one ``run_batch_lanes`` call, its output arrays and the per-block
+    vector steps: ``(go, y_ends, outs, vsteps)``."""
+    y_ends = np.empty_like(cases.y0s)
+    outs = np.empty((len(cases.t_fs), n_out_))
+    vsteps = np.zeros(max(1, blocks), dtype=np.int64)
+    fn, mode = lanes
+
+    def go():
+        fn(mode, cases.y0s, cases.ps, cases.taus, cases.t_fs, stops, h_s, t_max, y_ends, outs, width, blocks,
+           vsteps)
+    return go, y_ends, outs, vsteps
+
+
+def lane_stage_compiled(model, mode: str):
+    """The lane kernel's stage loop of run mode ``mode`` compiled afresh (not from numba's cache, whose
+    code numba will not show), called once: a dispatcher to inspect, or None without a lane kernel."""
+    import numba
+
+    fn = getattr(model.module, f"_lanes_stage_{mode}", None)
+    if fn is None:
+        return None
+    fresh = numba.njit(error_model="numpy")(fn.py_func)
+    fresh(np.zeros(model.module.LANE_ROWS * model.module.LANE_WIDTH), 0.5, 2.0)
+    return fresh
+
+
 def module_file(model) -> str:
     """File name of the generated module (``two_link.py``)."""
     return model.module.__name__.rsplit(".", 1)[-1] + ".py"

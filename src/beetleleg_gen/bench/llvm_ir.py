@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["short_name", "calls_per_function"]
+__all__ = ["short_name", "calls_per_function", "vector_code"]
 
 #: our functions' mangled names start so (the generated modules live in beetleleg_gen.generated)
 _OURS = "_ZN13beetleleg_gen"
@@ -51,3 +51,15 @@ def calls_per_function(dispatcher) -> dict:
                     "calls_not_inlined": sorted({short_name(c) for c in calls if short_name(c)}),
                     "sin_cos_calls": sum(c in ("llvm.sin.f64", "llvm.cos.f64") for c in calls)}
     return llvm
+
+
+def vector_code(dispatcher) -> dict:
+    """How a compiled loop came out: the vector widths of doubles in its LLVM IR, its packed double
+    instructions on zmm / ymm / xmm registers and its scalar double instructions (``inspect_asm``), and
+    whether it is vectorised (a vector of at least 4 doubles)."""
+    sig = dispatcher.signatures[0]
+    ir, asm = dispatcher.inspect_llvm(sig), dispatcher.inspect_asm(sig)
+    widths = sorted({int(w) for w in re.findall(r"<(\d+) x double>", ir)})
+    packed = {reg: len(re.findall(rf"\bv\w+pd\s[^\n]*%{reg}", asm)) for reg in ("zmm", "ymm", "xmm")}
+    return {"ir_vector_widths": widths, **{f"packed_pd_{k}": v for k, v in packed.items()},
+            "scalar_sd": len(re.findall(r"\bv\w+sd\s", asm)), "vectorised": bool(widths) and max(widths) >= 4}

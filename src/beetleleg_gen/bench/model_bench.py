@@ -73,10 +73,12 @@ class ModelBench:
         self._plan_single_rows()
         self._plan_default_step_rows()
         self._plan_batch_rows()
+        self._plan_lanes_rows()
         self._plan_simd_rows()
         self._plan_rhs_rows()
         self._time_compiled()
         self._check_batch_bit_identical()
+        self._check_lanes()
         self._user_contenders()
         summarise(self.res, self.timings, self.work)
         return self.res
@@ -194,6 +196,54 @@ class ModelBench:
                       entry(self.chn, "sweep", threads=t_, how=f"{self.batch_name}, prange over cases, {t_} thread(s)"))
         if self.th > 1:
             self._plan_balanced_batch_rows(h, steps)
+
+    def _plan_lanes_rows(self) -> None:
+        """The lock-step lane kernel (``--lanes W``) on one thread and on all (sweep set), two blocks of
+        lanes per thread."""
+        nb = self.nb
+        if nb.lanes is None or self.hn is None:
+            return
+        h = self.hn / 1000.0
+        st = self.chn["results"]["sweep"].steps
+        for t_ in sorted({1, self.th}):
+            go, _, _, vsteps = nb.laned(self.sweep_c, h, 2 * t_)
+            go()
+            self._add("sweep", f"numba_lanes_{t_}thread", on_threads(t_, go), len(self.sweep_c), int(st.sum()),
+                      entry(self.chn, "sweep", threads=t_, lanes=nb.lane_width, blocks=2 * t_,
+                            lane_utilisation=float(st.sum() / (nb.lane_width * vsteps.sum())),
+                            how=f"run_batch_lanes[{self.bm.mode}]: {nb.lane_width} cases per block in lock-step "
+                                f"(SIMD), lanes refilled as runs stop, {2 * t_} blocks on {t_} thread(s)"))
+
+    def _check_lanes(self) -> None:
+        """The lane kernel bit for bit equal to one call per case (on 1 and all threads, on shuffled cases),
+        and how its stage loop compiled."""
+        from beetleleg_gen.bench.llvm_ir import vector_code
+
+        nb, sweep_c, th = self.nb, self.sweep_c, self.th
+        if nb.lanes is None or self.hn is None:
+            return
+        h = self.hn / 1000.0
+        go, y1, o1 = nb.single(sweep_c, h)
+        go()
+        same = []
+        perm = np.random.default_rng(_SHUFFLE_SEED).permutation(len(sweep_c))
+        for t_, order in ((1, None), (th, None), (th, perm)):
+            c = sweep_c if order is None else permuted(sweep_c, order)
+            set_numba_threads(t_)
+            go, y, o, _ = nb.laned(c, h, 2 * t_ + 1)
+            go()
+            if order is not None:
+                inv = np.argsort(order)
+                y, o = y[inv], o[inv]
+            same.append(np.array_equal(o, o1, equal_nan=True) and np.array_equal(y, y1, equal_nan=True))
+        set_numba_threads(th)
+        self.res["lanes_bit_identical"] = bool(all(same))
+        self.res["lanes_bit_identical_compares"] = (
+            f"run_batch_lanes[{self.bm.mode}] on 1 and {th} thread(s) (and on the shuffled cases), "
+            f"{nb.lane_width} lanes, against {self.run_name} once per case, all {len(sweep_c)} sweep cases")
+        fresh = kc.lane_stage_compiled(self.model, self.bm.mode)
+        if fresh is not None:
+            self.res["lanes_stage_code"] = vector_code(fresh)
 
     def _plan_balanced_batch_rows(self, h: float, steps: int) -> None:
         """numba splits a prange into one contiguous chunk per thread: the speed-up that split allows, from

@@ -89,6 +89,8 @@ def _sweep_rows(con: dict) -> list[tuple[str, str]]:
              if k.startswith("numba_batch_") and "_chunk" in k]
     more += [(k, "  same, cases shuffled") for k in con
              if k.startswith("numba_batch_") and k.endswith("_shuffled")]
+    more += [(k, f"numba run_batch_lanes, {k.split('_')[2][:-6]} thread(s)") for k in con
+             if k.startswith("numba_lanes_")]
     return rows[:2] + more + rows[2:]
 
 
@@ -146,6 +148,16 @@ def _model_extra_lines(r: dict) -> list[str]:
     if r.get("batch_ratio_to_c_simd_1thread") is not None:
         extra.append(f"numba batch / C lock-step SIMD: {r['batch_ratio_to_c_simd_1thread']:.2f} on 1 thread, "
                      f"{fmt(r.get('batch_ratio_to_c_simd_2thread'), '.2f')} on all")
+    if r.get("lanes_1thread_ratio_to_c") is not None:
+        code = r.get("lanes_stage_code") or {}
+        extra.append(f"numba lanes: {r['lanes_1thread_ratio_to_c']:.2f}x scalar C on 1 thread, "
+                     f"{fmt(r.get('lanes_all_threads_ratio_to_c'), '.2f')}x on all; "
+                     f"{fmt(r.get('lanes_ratio_to_c_simd_1thread'), '.2f')} / "
+                     f"{fmt(r.get('lanes_ratio_to_c_simd_2thread'), '.2f')} of the C lock-step; "
+                     f"{fmt(r.get('lanes_ratio_to_batch_1thread'), '.2f')}x run_batch on 1 thread; "
+                     f"bit-identical to run: {r.get('lanes_bit_identical')}; stage loop compiled to "
+                     f"<{code.get('ir_vector_widths')} x double> ({code.get('packed_pd_zmm')} zmm, "
+                     f"{code.get('packed_pd_ymm')} ymm packed-double instructions)")
     if r.get("rhs_eval_ns"):
         rh = r["rhs_eval_ns"]
         extra.append(f"one right-hand side: numba {rh.get('numba_function')} {rh['numba']:.0f} ns, "

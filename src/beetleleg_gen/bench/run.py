@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import tempfile
 import time
 from pathlib import Path
 
@@ -44,9 +45,20 @@ def run_bench(out_dir: Path, s: Settings) -> dict:
                                  "atol_per_rtol": ATOL_PER_RTOL, "t_max_s": T_MAX_S},
                     "machine": machine, "models": {}, "notes": []}
     cbuild = _c_build(s, report)
-    for bm in BENCH_MODELS:
-        report["models"][bm.name] = bench_model(bm, s, cbuild)
+    with tempfile.TemporaryDirectory() as tmp:
+        if s.lanes:
+            from beetleleg_gen.bench.trig_study import poly_models
+
+            log(f"bench: rendering the models with trig='poly', lane_width={s.lanes}")
+            report["kernels"] = {"trig": "poly", "lane_width": s.lanes,
+                                 "modules": poly_models(Path(tmp), [bm.name for bm in BENCH_MODELS], s.lanes)}
+        for bm in BENCH_MODELS:
+            report["models"][bm.name] = bench_model(bm, s, cbuild)
     set_numba_threads(numba_threads())
+    from beetleleg_gen.bench.trig import trig_report
+
+    log("bench: the vectorisable sin/cos against mpmath")
+    report["trig"] = trig_report(quick=s.quick)
     if s.one_time:
         log("bench: one-time costs (subprocesses)")
         report["one_time"] = one_time_costs(s.quick)

@@ -103,6 +103,11 @@ def _flat_keys(res: dict, paired) -> dict:
         "c_simd_ratio_to_c": get_field(con, "c_simd_1thread", "steps_ratio_to_c"),
         "batch_ratio_to_c_simd_1thread": (paired(b1, "c_simd_1thread") or {}).get("median"),
         "batch_ratio_to_c_simd_2thread": (paired(bn, "c_simd_2thread") or {}).get("median"),
+        "lanes_1thread_ratio_to_c": (paired("numba_lanes_1thread", "c_sweep") or {}).get("median"),
+        "lanes_all_threads_ratio_to_c": (paired(f"numba_lanes_{th}thread", "c_sweep") or {}).get("median"),
+        "lanes_ratio_to_c_simd_1thread": (paired("numba_lanes_1thread", "c_simd_1thread") or {}).get("median"),
+        "lanes_ratio_to_c_simd_2thread": (paired(f"numba_lanes_{th}thread", "c_simd_2thread") or {}).get("median"),
+        "lanes_ratio_to_batch_1thread": (paired("numba_lanes_1thread", b1) or {}).get("median"),
         "h_ms": {k: v.get("h_ms") for k, v in con.items() if "h_ms" in v},
         "all_accurate": all(v.get("accurate", True) for v in con.values()),
     }
@@ -128,6 +133,13 @@ def _goals(res: dict, flat: dict) -> dict:
         if not res["batch_bit_identical"]:
             goals["parallel_speedup"]["met"] = False
     goal("c_simd_vs_c_steps", flat["c_simd_ratio_to_c"], GOALS["c_simd_vs_c_steps"], "no lock-step C")
+    if "numba_lanes_1thread" in res["contenders"]:
+        goal("lanes_vs_c_steps_1thread", flat["lanes_1thread_ratio_to_c"], GOALS["lanes_vs_c_steps_1thread"])
+        goal("lanes_vs_c_steps_all_threads", flat["lanes_all_threads_ratio_to_c"],
+             GOALS["lanes_vs_c_steps_all_threads"])
+        goal("lanes_vs_c_simd_1thread", flat["lanes_ratio_to_c_simd_1thread"], GOALS["lanes_vs_c_simd"])
+        goal("lanes_vs_c_simd_all_threads", flat["lanes_ratio_to_c_simd_2thread"], GOALS["lanes_vs_c_simd"])
+        goals["lanes_vs_c_steps_1thread"]["bit_identical"] = res.get("lanes_bit_identical")
     goals["batch_vs_c_simd"] = {"target": "stated", "met": None,
                                 "value_1thread": flat["batch_ratio_to_c_simd_1thread"],
                                 "value_all_threads": flat["batch_ratio_to_c_simd_2thread"]}

@@ -89,16 +89,16 @@ def vectorisation() -> dict:
     scalar double instructions, calls, and the vector widths of doubles in the LLVM IR."""
     from beetleleg_gen.solvers.trig import sin_array
 
+    import numba
+
+    from beetleleg_gen.bench.llvm_ir import vector_code
+
+    fresh = numba.njit(sin_array.py_func)           # compiled here: numba shows no cached code
     xs = np.linspace(0.0, 1.0, 16)
-    sin_array(xs, np.empty_like(xs))
-    sig = sin_array.signatures[0]
-    asm = sin_array.inspect_asm(sig)
-    ir = sin_array.inspect_llvm(sig)
-    count = {reg: len(re.findall(rf"\bv\w+pd\s[^\n]*%{reg}", asm)) for reg in ("zmm", "ymm", "xmm")}
-    widths = sorted({int(w) for w in re.findall(r"<(\d+) x double>", ir)})
-    return {"packed_pd_zmm": count["zmm"], "packed_pd_ymm": count["ymm"], "packed_pd_xmm": count["xmm"],
-            "scalar_sd": len(re.findall(r"\bv\w+sd\s", asm)), "calls": len(re.findall(r"\bcall", asm)),
-            "ir_vector_widths": widths, "vectorised": bool(widths) and max(widths) >= 4}
+    fresh(xs, np.empty_like(xs))
+    v = vector_code(fresh)
+    v["calls"] = len(re.findall(r"\bcall", fresh.inspect_asm(fresh.signatures[0])))
+    return v
 
 
 def trig_report(quick: bool = False) -> dict:

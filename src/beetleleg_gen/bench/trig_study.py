@@ -1,7 +1,8 @@
 """What the opt-in sin/cos (``CodegenConfig(trig="poly")``) changes in the thesis study's results.
 
-``python -m beetleleg_gen.bench.trig_study [--out DIR]`` renders the shipped models with
-``trig="poly"`` into a temporary folder (the checked-in ``generated/`` is left alone), registers them
+``python -m beetleleg_gen.bench.trig_study [--out DIR] [--lanes W]`` renders the shipped models with
+``trig="poly"`` (and with ``--lanes``, ``lane_width=W``: the batch runs then go through
+``run_batch_lanes``) into a temporary folder (the checked-in ``generated/`` is left alone), registers them
 under their own names for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``,
 CSVs) and compares every row with the study of the default kernels (``tests/golden/sweep/``, which the
 default output reproduces byte for byte): per CSV and model, the largest absolute difference of every
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import io
 import importlib.util
 import json
 import math
@@ -35,9 +37,9 @@ __all__ = ["GOLDEN_SWEEP", "poly_models", "compare_rows", "trig_study"]
 GOLDEN_SWEEP = REPO / "tests" / "golden" / "sweep"
 
 
-def poly_models(out_dir: Path, models=("two-link", "three-link")) -> dict:
-    """Render ``models`` with ``trig="poly"`` into ``out_dir`` and register them for this process;
-    returns ``{name: module path}``."""
+def poly_models(out_dir: Path, models=("two-link", "three-link"), lane_width: int = 0) -> dict:
+    """Render ``models`` with ``trig="poly"`` (and ``lane_width``) into ``out_dir`` and register them for
+    this process; returns ``{name: module path}``."""
     from beetleleg_gen.derive.codegen import CodegenConfig, render_model
     from beetleleg_gen.derive.spec import load_spec, model_paths
     from beetleleg_gen.kernels import Model, register_model
@@ -46,8 +48,8 @@ def poly_models(out_dir: Path, models=("two-link", "three-link")) -> dict:
     paths = {}
     for name in models:
         spec = specs[name]
-        path = Path(out_dir) / f"{spec.module_name}_poly.py"
-        path.write_text(render_model(spec, CodegenConfig(trig="poly")), encoding="utf-8")
+        path = Path(out_dir) / f"{spec.module_name}_poly{lane_width or ''}.py"
+        path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=lane_width)), encoding="utf-8")
         mod_name = f"beetleleg_gen_trig_study.{path.stem}"
         ispec = importlib.util.spec_from_file_location(mod_name, path)
         module = importlib.util.module_from_spec(ispec)
@@ -90,18 +92,21 @@ def _read(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def trig_study(out: Path | None = None) -> dict:
-    """Run the thesis study with the poly kernels; its differences to the default study, per CSV."""
+def trig_study(out: Path | None = None, lane_width: int = 0) -> dict:
+    """Run the thesis study with the poly kernels; its differences to the default study, per CSV, and
+    the study's wall time (``sweep_s``, the compile excluded: the sweep warms its kernels first)."""
     from beetleleg_gen.sweep import main
 
     with tempfile.TemporaryDirectory() as tmp:
-        poly_models(Path(tmp))
+        poly_models(Path(tmp), lane_width=lane_width)
         target = Path(out) if out else Path(tmp) / "sweep"
-        with contextlib.redirect_stdout(sys.stderr):
+        log = io.StringIO()
+        with contextlib.redirect_stdout(log):
             status = main(["--out", str(target), "--format", "csv"])
+        sys.stderr.write(log.getvalue())
         if status != 0:
             raise RuntimeError("the thesis study failed with the poly kernels")
-        report = {}
+        report: dict = {"sweep_log": log.getvalue().strip().splitlines()}
         for golden in sorted(GOLDEN_SWEEP.glob("*.csv")):
             ours = target / golden.name
             report[golden.name] = {"bytes_equal": ours.read_bytes() == golden.read_bytes(),
@@ -110,5 +115,10 @@ def trig_study(out: Path | None = None) -> dict:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    print(json.dumps(trig_study(Path(args[1]) if args[:1] == ["--out"] else None), indent=1))
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m beetleleg_gen.bench.trig_study")
+    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--lanes", type=int, default=0)
+    a = ap.parse_args()
+    print(json.dumps(trig_study(a.out, a.lanes), indent=1))

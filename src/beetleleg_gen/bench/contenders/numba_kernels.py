@@ -34,6 +34,8 @@ class NumbaRuns:
     ----------
     batch
         The batch kernel, or None when the module has none.
+    lanes
+        The lock-step lane kernel (``run_batch_lanes``), or None when the module has none.
     stops : numpy.ndarray
         The kernels' stop settings with the stop located inside the step (what the C and the others do).
     """
@@ -43,6 +45,8 @@ class NumbaRuns:
         self.mode = mode
         self.run = kc.run_kernel(model, mode)
         self.batch = kc.batch_kernel(model, mode)
+        self.lanes = kc.lanes_kernel(model, mode)
+        self.lane_width = kc.lane_width(model)
         self.stops = kc.located_stops(model)
         self.traj = kc.empty_traj(model)
         self.n_out = kc.n_out(model)
@@ -55,6 +59,11 @@ class NumbaRuns:
     def batched(self, cases: Cases, h_s: float):
         """A function doing every case in one batch call (numba prange), and its outputs."""
         return kc.batch_call(self.batch, self.stops, self.n_out, cases, h_s, T_MAX_S)
+
+    def laned(self, cases: Cases, h_s: float, blocks: int):
+        """A function doing every case in one lane-kernel call (``blocks`` blocks of ``lane_width`` lanes),
+        its outputs and the blocks' vector steps."""
+        return kc.lanes_call(self.lanes, self.stops, self.n_out, cases, h_s, T_MAX_S, self.lane_width, blocks)
 
     def decode(self, outs: np.ndarray) -> Results:
         """Results from the kernels' out rows."""

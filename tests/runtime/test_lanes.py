@@ -1,0 +1,123 @@
+"""The lock-step lane kernel (CodegenConfig(trig="poly", lane_width=8): run_batch_lanes) gives run()'s
+results bit for bit on every case -- whatever the lane width, the blocks and the thread count, in every
+event mode, at t_max and for a run that diverges -- and its stage and check loops are vectorised.
+
+The modules are rendered into a temporary folder (the checked-in generated/ has no lane kernel) and
+compiled here: slow.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import re
+import sys
+
+import numba
+import numpy as np
+import pytest
+
+from beetleleg_gen.bench.cases import make_cases
+from beetleleg_gen.bench.config import BENCH_MODELS
+from beetleleg_gen.derive.codegen import CodegenConfig, render_model
+from beetleleg_gen.derive.spec import load_spec, model_paths
+from beetleleg_gen.kernels import get_model
+from beetleleg_gen.solvers.layout import EVENT_MODES
+
+pytestmark = pytest.mark.slow
+
+WIDTH = 8
+
+
+@pytest.fixture(scope="module")
+def modules(tmp_path_factory):
+    out = tmp_path_factory.mktemp("lanes")
+    specs = {s.name: s for s in (load_spec(p) for p in model_paths())}
+    mods = {}
+    for bm in BENCH_MODELS:
+        spec = specs[bm.name]
+        path = out / f"{spec.module_name}_lanes.py"
+        path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=WIDTH)), encoding="utf-8")
+        name = f"beetleleg_gen_test_lanes.{path.stem}"
+        ispec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(ispec)
+        sys.modules[name] = mod
+        ispec.loader.exec_module(mod)
+        mods[bm.name] = mod
+    return mods
+
+
+def _cases(bm, torques=(700.0, 1400.0, 2600.0)):
+    model = get_model(bm.name)
+    return model, make_cases(model, bm, np.linspace(2.0, 10.0, 9), np.linspace(4.0, 14.0, 6), torques)
+
+
+def _both(mod, bm, cases, settings, h, t_max, width=WIDTH, blocks=2):
+    mode = getattr(mod, "MODE_" + bm.mode.upper())
+    n = len(cases)
+    y1, o1 = np.full((n, mod.N_STATE), np.nan), np.zeros((n, mod.N_OUT))
+    traj, ye, oo = np.empty((0, mod.N_TRAJ)), np.empty(mod.N_STATE), np.empty(mod.N_OUT)
+    for i in range(n):        # run() itself, one case at a time
+        mod.run(mode, cases.y0s[i], cases.ps[i], cases.taus[i], cases.t_fs[i], settings, h, t_max, traj, ye, oo)
+        y1[i], o1[i] = ye, oo
+    y2, o2 = np.full((n, mod.N_STATE), np.nan), np.zeros((n, mod.N_OUT))
+    vsteps = np.zeros(max(blocks, 1), dtype=np.int64)
+    mod.run_batch_lanes(mode, cases.y0s, cases.ps, cases.taus, cases.t_fs, settings, h, t_max, y2, o2,
+                        width, blocks, vsteps)
+    return (y1, o1), (y2, o2), vsteps
+
+
+def _equal(a, b):
+    return np.array_equal(a[0], b[0], equal_nan=True) and np.array_equal(a[1], b[1], equal_nan=True)
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+@pytest.mark.parametrize("width,blocks,threads", [(8, 1, 1), (8, 4, 2), (3, 5, 2), (1, 2, 1), (20, 7, 2)])
+def test_lanes_equal_run_bit_for_bit(modules, bm, width, blocks, threads):
+    mod = modules[bm.name]
+    model, cases = _cases(bm)
+    settings = model.interface.settings_array("located")
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        single, lanes, vsteps = _both(mod, bm, cases, settings, 0.2e-3, 2.0, width, blocks)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert _equal(single, lanes)
+    steps = single[1][:, mod.OUT_STEPS].sum()
+    assert steps > 10000 and vsteps.sum() * min(width, WIDTH) >= steps
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+@pytest.mark.parametrize("event_mode", EVENT_MODES)
+def test_every_event_mode_and_t_max_equal_run(modules, bm, event_mode):
+    mod = modules[bm.name]
+    model, cases = _cases(bm)
+    settings = model.interface.settings_array(event_mode)
+    for t_max in (2.0, 0.0123, 0.0):          # stops, some runs cut at t_max, all at the start
+        single, lanes, _ = _both(mod, bm, cases, settings, 0.1e-3, t_max)
+        assert _equal(single, lanes), (event_mode, t_max)
+        if t_max == 0.0123:
+            assert (single[1][:, mod.OUT_REASON] == mod.REASON_MAX_TIME).sum() > 5
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+def test_a_diverging_run_ends_non_finite_as_in_run(modules, bm):
+    mod = modules[bm.name]
+    model, cases = _cases(bm, torques=(1400.0, 1e200))
+    cases.t_fs[:] = math.inf                   # joint 3 never slips: the state itself diverges
+    single, lanes, _ = _both(mod, bm, cases, model.interface.settings_array("located"), 0.1e-3, 2.0)
+    assert _equal(single, lanes)
+    assert (single[1][:, mod.OUT_REASON] == mod.REASON_NON_FINITE).sum() > 5
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+def test_the_stage_and_check_loops_are_vectorised(modules, bm):
+    mod = modules[bm.name]
+    B = np.zeros(mod.LANE_ROWS * mod.LANE_WIDTH)
+    limits = (0.0,) * len([f for f in mod.SETTINGS_FIELDS if f != "event_mode"])
+    for name, args in ((f"_lanes_stage_{bm.mode}", (B, 0.5, 2.0)), ("_lanes_check", (B, limits, 10, WIDTH))):
+        fresh = numba.njit(error_model="numpy")(getattr(mod, name).py_func)     # not from numba's cache
+        fresh(*args)
+        ir = fresh.inspect_llvm(fresh.signatures[0])
+        widths = {int(w) for w in re.findall(r"<(\d+) x double>", ir)}
+        assert widths and max(widths) >= 4, (name, widths)
