@@ -18,6 +18,7 @@ Examples
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,7 +50,9 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED_DIR = ROOT / "generated"
 MODEL_TEMPLATE = "model.py.jinja"
 #: CodegenConfig.trig -> the functions called for sin and cos of one joint angle
-TRIG_FUNCTIONS = {"libm": ("math.sin", "math.cos"), "poly": ("vsin", "vcos")}
+TRIG_FUNCTIONS = {"libm": ("math.sin", "math.cos"), "poly": ("ssin", "scos", "ssincos")}
+#: the lane kernel's right-hand sides call the same functions inlined into numba's IR (vectorisable)
+_LANE_TRIG = {"ssincos": "vsincos", "ssin": "vsin", "scos": "vcos"}
 INIT_TEMPLATE = "init.py.jinja"
 
 
@@ -82,8 +85,10 @@ class CodegenConfig:
     trig : str
         The sine and cosine of the joint angles in the model's algebra: ``"libm"`` --
         ``math.sin``/``math.cos`` (the C library's; never vectorised); ``"poly"`` --
-        :func:`beetleleg_gen.solvers.trig.vsin`/``vcos`` (within 1 ulp, branch-free, vectorisable,
-        the same bits on every machine). Results differ from ``"libm"`` in the last bits.
+        :func:`beetleleg_gen.solvers.trig.ssincos` (``ssin``, ``scos`` where only one is used;
+        within 1 ulp, branch-free, the same bits on every machine), called; the lane kernel's own
+        copies of the right-hand sides inline the same arithmetic (``vsincos``), which vectorises.
+        Results differ from ``"libm"`` in the last bits.
     lane_width : int
         0: no lane kernel. W > 0 (needs ``trig="poly"``): the module also has ``run_batch_lanes``,
         W cases per block in lock-step in vector registers (8 float64 = AVX-512, 4 = AVX2), every
@@ -317,6 +322,14 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
             f"Joint {locked + 1} locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and\n"
             f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)).",
             lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
+
+    if config.lane_width:
+        for k in [k for k in kernels if k.name.startswith("_deriv_")]:
+            body = [re.sub(r"\b(ssincos|ssin|scos)\(", lambda m: _LANE_TRIG[m.group(1)] + "(", line)
+                    for line in k.body]
+            kernels.append(Kernel("_lanes" + k.name, k.args, k.doc + "\n    The lane kernel's copy: the same "
+                                  "arithmetic, sin and cos inlined (vectorisable).", body, k.ops, k.returns,
+                                  inline=True))
 
     joints = spec.joints
     return {

@@ -71,15 +71,18 @@ class TrigBasis:
         The joint angles, in chain order.
     functions : tuple of str
         The names called for the sine and the cosine of one angle: ``("math.sin", "math.cos")``
-        (libm), or ``("vsin", "vcos")`` (:mod:`beetleleg_gen.solvers.trig`, which vectorises).
+        (libm), or ``("vsin", "vcos", "vsincos")`` (:mod:`beetleleg_gen.solvers.trig`, which
+        vectorises); a third name computes both of one angle in one call, used where both are.
 
     Examples
     --------
     >>> import sympy as sp
     >>> t1 = sp.Symbol("theta1", real=True)
-    >>> b = TrigBasis([t1], ("vsin", "vcos"))
+    >>> b = TrigBasis([t1], ("vsin", "vcos", "vsincos"))
     >>> b.prologue({b.symbol("s", 0, 0)}, {t1: "y[0]"})
     ['s1 = vsin(y[0])']
+    >>> b.prologue({b.symbol("s", 0, 0), b.symbol("c", 0, 0)}, {t1: "y[0]"})
+    ['s1, c1 = vsincos(y[0])']
     """
 
     def __init__(self, angles, functions=("math.sin", "math.cos")):
@@ -155,9 +158,15 @@ class TrigBasis:
             ``{angle symbol: code}`` reading each joint angle (``"y[0]"``).
         """
         lines = []
-        for kind, a, b in self._needed(set(used)):
+        needed = self._needed(set(used))
+        for kind, a, b in needed:
             name = self.symbol(kind, a, b).name
             if a == b:
+                if len(self.functions) > 2 and {("s", a, a), ("c", a, a)} <= set(needed):
+                    if kind == "s":          # both of one angle: one call of the sincos function
+                        lines.append(f"{name}, {self.symbol('c', a, a).name} = "
+                                     f"{self.functions[2]}({angle_code[self.angles[a]]})")
+                    continue
                 fn = self.functions[0] if kind == "s" else self.functions[1]
                 lines.append(f"{name} = {fn}({angle_code[self.angles[a]]})")
                 continue

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 8459ce08fb526f892834b4e42ac659e0e1877b7faa0510892c4e94a1642c4a17 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 31e3358bb19189481101bdcd7fae5a2bf443add616dd031522c45b772315965f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '8459ce08fb526f892834b4e42ac659e0e1877b7faa0510892c4e94a1642c4a17'
+INPUTS_SHA256 = '31e3358bb19189481101bdcd7fae5a2bf443add616dd031522c45b772315965f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '3ece00eb3d8b09c55bc1ea2891e003cb7e5805f47d10cae988c6fc888a427532'
+SOLVER_SHA256 = 'f1e6b741b7762d082a2b51992d759171b61f5e76d69a20f68f9772bd7ea0321c'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 e6436c66a2b92519169d456746715e46c558c680bd03508f33c79bdd9161da95 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 e29b02e72de26753dac604591be50deb26b3f2a6461aa5fb3564108e11e0fccf (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'e6436c66a2b92519169d456746715e46c558c680bd03508f33c79bdd9161da95'
+INPUTS_SHA256 = 'e29b02e72de26753dac604591be50deb26b3f2a6461aa5fb3564108e11e0fccf'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '3ece00eb3d8b09c55bc1ea2891e003cb7e5805f47d10cae988c6fc888a427532'
+SOLVER_SHA256 = 'f1e6b741b7762d082a2b51992d759171b61f5e76d69a20f68f9772bd7ea0321c'
 
 N_JOINTS = 3
 N_STATE = 6

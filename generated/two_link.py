@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 478b99f097860e6032a7dfd949ce86ea87b119fa8ed169ea0090c28e70375a91 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 416355fbcb290ae336d54652a870cf4faa0d7fe65793b6fda49fdcc1f8b75cda (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,9 +37,9 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '478b99f097860e6032a7dfd949ce86ea87b119fa8ed169ea0090c28e70375a91'
+INPUTS_SHA256 = '416355fbcb290ae336d54652a870cf4faa0d7fe65793b6fda49fdcc1f8b75cda'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '3ece00eb3d8b09c55bc1ea2891e003cb7e5805f47d10cae988c6fc888a427532'
+SOLVER_SHA256 = 'f1e6b741b7762d082a2b51992d759171b61f5e76d69a20f68f9772bd7ea0321c'
 
 N_JOINTS = 2
 N_STATE = 4

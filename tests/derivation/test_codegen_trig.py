@@ -26,16 +26,22 @@ def test_default_calls_libm_and_poly_calls_the_vectorisable_functions(spec):
     libm = render_model(spec)
     poly = render_model(spec, CodegenConfig(trig="poly"))
     assert "vsin(" not in libm and "from beetleleg_gen.solvers.trig" not in libm
-    assert "from beetleleg_gen.solvers.trig import vcos, vsin" in poly
+    assert "from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos" in poly
     # the model's algebra: every sin/cos of a joint angle (only initial_angles' angle wrap keeps libm)
     calls = lambda src, fn: set(re.findall(rf"\b{fn}\((\w+\[?\d*\]?)\)", src))
     assert calls(poly, "math.sin") == {"a0", "a1", "a2"} and calls(poly, "math.cos") == {"a0", "a1", "a2"}
-    assert calls(poly, "vsin") == calls(libm, "math.sin") - {"a0", "a1", "a2"}
-    assert calls(poly, "vcos") == calls(libm, "math.cos") - {"a0", "a1", "a2"}
-    # nothing else changes
-    strip = lambda src: re.sub(r"\bv(sin|cos)\(", r"math.\1(", src.replace(
-        "from beetleleg_gen.solvers.trig import vcos, vsin\n", ""))
-    assert strip(poly) == libm
+    both = calls(poly, "ssincos")
+    assert both and calls(poly, "ssin") | both == calls(libm, "math.sin") - {"a0", "a1", "a2"}
+    assert calls(poly, "scos") | both == calls(libm, "math.cos") - {"a0", "a1", "a2"}
+    assert not calls(poly, "vsincos") | calls(poly, "vsin") | calls(poly, "vcos")      # no lane kernel here
+    # nothing else changes: s1, c1 = ssincos(u) stands for s1 = math.sin(u) and c1 = math.cos(u)
+    def as_libm(src):
+        src = src.replace("from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos  "
+                          "# noqa: F401 -- not all used\n", "")
+        src = re.sub(r"^( *)(s\d+), (c\d+) = ssincos\(([^)]*)\)$",
+                     r"\1\2 = math.sin(\4)\n\1\3 = math.cos(\4)", src, flags=re.M)
+        return re.sub(r"\bs(sin|cos)\(", r"math.\1(", src)
+    assert as_libm(poly) == libm
 
 
 @pytest.mark.slow
@@ -68,3 +74,8 @@ def test_the_lane_kernel_is_rendered_only_when_asked_for(spec):
     src = render_model(spec, CodegenConfig(trig="poly", lane_width=4))
     assert "\nLANE_WIDTH = 4\n" in src and "def run_batch_lanes(" in src
     assert "def _lanes_stage_free(" in src and "def _lanes_stage_locked(" in src
+    # the lanes' right-hand sides: the scalar ones, line for line, with the trig inlined
+    scalar = src[src.index("def _deriv_locked("):].split("\n\n\n")[0]
+    lanes = src[src.index("def _lanes_deriv_locked("):].split("\n\n\n")[0]
+    assert "vsincos(" in lanes and "ssincos(" not in lanes
+    assert re.sub(r"\bv(sin|cos|sincos)\(", r"s\1(", lanes.split('"""')[2]) == scalar.split('"""')[2]

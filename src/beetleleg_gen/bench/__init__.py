@@ -55,7 +55,10 @@ The modules, in the order a bench uses them
 :mod:`~beetleleg_gen.bench.one_time`, :mod:`~beetleleg_gen.bench.first_run`, :mod:`~beetleleg_gen.bench.llvm_ir`
     the one-time costs measured in fresh processes (``python -m beetleleg_gen.bench.first_run``);
 :mod:`~beetleleg_gen.bench.report`
-    ``bench.json`` and ``bench.txt``.
+    ``bench.json`` and ``bench.txt``;
+:mod:`~beetleleg_gen.bench.trig`, :mod:`~beetleleg_gen.bench.trig_study`, :mod:`~beetleleg_gen.bench.cold_start`
+    the opt-in vectorisable sin/cos (error in ulp against mpmath, how a loop over it compiled), what it
+    changes in the thesis study, and the cold first run of the opt-in kernels (each ``python -m``).
 
 Importing this package imports none of them: ``python -m beetleleg_gen.bench.first_run`` measures a fresh
 process's imports, which start after this package's.

@@ -75,6 +75,7 @@ class ModelBench:
         self._plan_batch_rows()
         self._plan_lanes_rows()
         self._plan_simd_rows()
+        self._plan_default_step_sweep_rows()
         self._plan_rhs_rows()
         self._time_compiled()
         self._check_batch_bit_identical()
@@ -213,6 +214,30 @@ class ModelBench:
                             lane_utilisation=float(st.sum() / (nb.lane_width * vsteps.sum())),
                             how=f"run_batch_lanes[{self.bm.mode}]: {nb.lane_width} cases per block in lock-step "
                                 f"(SIMD), lanes refilled as runs stop, {2 * t_} blocks on {t_} thread(s)"))
+
+    def _plan_default_step_sweep_rows(self) -> None:
+        """With a lane kernel: the sweep set at h = 0.1 ms, where the steps (vectorised) rather than the
+        located stops (scalar, in the lane kernel and in the C lock-step alike) dominate a run -- scalar C,
+        run_batch and the lane kernel on 1 thread, and the C lock-step on 1 thread."""
+        nb, h_def = self.nb, H_DEFAULT_MS
+        if nb.lanes is None or self.crun is None or self.hn is None or not self.hn > h_def:
+            return
+        h, ref, sweep_c = h_def / 1000.0, self.ref["sweep"], self.sweep_c
+        rows = [("c_sweep_h0.1", self.crun.scalar(sweep_c, h), self.crun.decode, "C scalar at h = 0.1 ms")]
+        rows.append(("numba_batch_1thread_h0.1", nb.batched(sweep_c, h), nb.decode, "run_batch at h = 0.1 ms"))
+        go, y, o, _ = nb.laned(sweep_c, h, 2)
+        rows.append(("numba_lanes_1thread_h0.1", (go, y, o), nb.decode, "run_batch_lanes at h = 0.1 ms"))
+        if self.chs is not None and self.chs["h_ms"] is not None:
+            rows.append(("c_simd_1thread_h0.1", self.crun.lockstep(sweep_c, h, 1), self.crun.decode,
+                         "C lock-step at h = 0.1 ms"))
+        for key, (go, _, outs), decode, how in rows:
+            go = on_threads(1, go)
+            go()
+            r = decode(outs)
+            g = accuracy_gate(ref.xtravel_mm, r.xtravel_mm, ref.reasons, r.reasons)
+            self._add("sweep", key, go, len(sweep_c), int(r.steps.sum()),
+                      {"set": "sweep", "base": "c_sweep_h0.1", "h_ms": h_def, "accurate": g["accurate"],
+                       "gate": {"sweep": g}, "threads": 1, "how": how + ", 1 thread"})
 
     def _check_lanes(self) -> None:
         """The lane kernel bit for bit equal to one call per case (on 1 and all threads, on shuffled cases),

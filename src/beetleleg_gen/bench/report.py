@@ -90,8 +90,13 @@ def _sweep_rows(con: dict) -> list[tuple[str, str]]:
     more += [(k, "  same, cases shuffled") for k in con
              if k.startswith("numba_batch_") and k.endswith("_shuffled")]
     more += [(k, f"numba run_batch_lanes, {k.split('_')[2][:-6]} thread(s)") for k in con
-             if k.startswith("numba_lanes_")]
-    return rows[:2] + more + rows[2:]
+             if k.startswith("numba_lanes_") and not k.endswith("_h0.1")]
+    at01 = [(k, label) for k, label in (("c_sweep_h0.1", "C scalar, h = 0.1 ms"),
+                                        ("numba_batch_1thread_h0.1", "numba run_batch, 1 thread, h = 0.1 ms"),
+                                        ("numba_lanes_1thread_h0.1", "numba run_batch_lanes, 1 thread, h = 0.1"),
+                                        ("c_simd_1thread_h0.1", "C lock-step SIMD, 1 thread, h = 0.1 ms"))
+            if k in con]
+    return rows[:2] + more + rows[2:] + at01
 
 
 def _contender_row(key: str, label: str, e: dict, n_set: int) -> str:
@@ -155,6 +160,9 @@ def _model_extra_lines(r: dict) -> list[str]:
                      f"{fmt(r.get('lanes_ratio_to_c_simd_1thread'), '.2f')} / "
                      f"{fmt(r.get('lanes_ratio_to_c_simd_2thread'), '.2f')} of the C lock-step; "
                      f"{fmt(r.get('lanes_ratio_to_batch_1thread'), '.2f')}x run_batch on 1 thread; "
+                     f"at h = 0.1 ms (steps dominate) {fmt(r.get('lanes_1thread_ratio_to_c_at_0.1ms'), '.2f')}x "
+                     f"scalar C, {fmt(r.get('lanes_ratio_to_c_simd_1thread_at_0.1ms'), '.2f')} of the C lock-step "
+                     f"({fmt(r.get('c_simd_1thread_ratio_to_c_at_0.1ms'), '.2f')}x scalar C); "
                      f"bit-identical to run: {r.get('lanes_bit_identical')}; stage loop compiled to "
                      f"<{code.get('ir_vector_widths')} x double> ({code.get('packed_pd_zmm')} zmm, "
                      f"{code.get('packed_pd_ymm')} ymm packed-double instructions)")

@@ -108,6 +108,11 @@ def _flat_keys(res: dict, paired) -> dict:
         "lanes_ratio_to_c_simd_1thread": (paired("numba_lanes_1thread", "c_simd_1thread") or {}).get("median"),
         "lanes_ratio_to_c_simd_2thread": (paired(f"numba_lanes_{th}thread", "c_simd_2thread") or {}).get("median"),
         "lanes_ratio_to_batch_1thread": (paired("numba_lanes_1thread", b1) or {}).get("median"),
+        "lanes_1thread_ratio_to_c_at_0.1ms": (paired("numba_lanes_1thread_h0.1", "c_sweep_h0.1") or {}).get("median"),
+        "c_simd_1thread_ratio_to_c_at_0.1ms": (paired("c_simd_1thread_h0.1", "c_sweep_h0.1") or {}).get("median"),
+        "batch_1thread_ratio_to_c_at_0.1ms": (paired("numba_batch_1thread_h0.1", "c_sweep_h0.1") or {}).get("median"),
+        "lanes_ratio_to_c_simd_1thread_at_0.1ms": (paired("numba_lanes_1thread_h0.1", "c_simd_1thread_h0.1")
+                                                   or {}).get("median"),
         "h_ms": {k: v.get("h_ms") for k, v in con.items() if "h_ms" in v},
         "all_accurate": all(v.get("accurate", True) for v in con.values()),
     }

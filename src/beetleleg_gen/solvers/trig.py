@@ -47,7 +47,7 @@ import math
 
 from numba import njit
 
-__all__ = ["vsin", "vcos", "X_MAX", "INV_PIO2", "PIO2_1", "PIO2_2", "PIO2_3", "PIO2_3T",
+__all__ = ["vsincos", "vsin", "vcos", "ssincos", "ssin", "scos", "X_MAX", "INV_PIO2", "PIO2_1", "PIO2_2", "PIO2_3", "PIO2_3T",
            "SIN_COEFFS", "COS_COEFFS", "sin_array", "cos_array"]
 
 #: 2/pi rounded to double
@@ -76,30 +76,42 @@ _C1, _C2, _C3, _C4, _C5, _C6 = COS_COEFFS
 
 
 @njit(cache=False, inline='always')
-def _two_diff(a, b):
-    """``(d, e)`` with ``d = fl(a - b)`` and ``a - b = d + e`` exactly (Knuth's TwoSum, any order)."""
-    d = a - b
-    bb = a - d
-    e = (a - (d + bb)) + (bb - b)
-    return d, e
+def vsincos(x):
+    """``(sin(x), cos(x))``, each within 1 ulp for ``|x| < X_MAX`` (NaN beyond, as for inf and NaN).
 
+    One flat body (reduction, both kernels, quadrant) and one inlined copy per angle: numba inlines
+    ``inline='always'`` functions in its own IR and types every copy again, so nested helpers or one
+    call for the sine and another for the cosine multiply the compile time of a kernel.
 
-@njit(cache=False, inline='always')
-def _reduce(x):
-    """``(r, rt, k)``: ``x = k*pi/2 + r + rt`` with ``|r| <= ~pi/4``, ``rt`` the tail, ``k`` a float."""
+    Parameters
+    ----------
+    x : float
+        Angle (rad).
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> vsincos(1.0) == (0.8414709848078965, 0.5403023058681398)
+    True
+    """
+    # reduction: x = k pi/2 + r + rt, |r| <= ~pi/4 (k * PIO2_i exact for |k| < 2**20)
     k = (x * INV_PIO2 + _ROUND) - _ROUND
     r1 = x - k * PIO2_1                    # exact: Sterbenz, and k * PIO2_1 is exact
-    a, e2 = _two_diff(r1, k * PIO2_2)      # k * PIO2_i exact for |k| < 2**20
-    b, e3 = _two_diff(a, k * PIO2_3)
+    m = k * PIO2_2                         # r1 - m = a + e2 exactly (Knuth's TwoSum, any order)
+    a = r1 - m
+    bb = r1 - a
+    e2 = (r1 - (a + bb)) + (bb - m)
+    m = k * PIO2_3                         # a - m = b + e3 exactly
+    b = a - m
+    bb = a - b
+    e3 = (a - (b + bb)) + (bb - m)
     tail = (e2 + e3) - k * PIO2_3T
     r = b + tail
-    return r, (b - r) + tail, k
-
-
-@njit(cache=False, inline='always')
-def _kernels(x):
-    """``(sin(r), cos(r), k)`` of the reduced argument of ``x``."""
-    r, rt, k = _reduce(x)
+    rt = (b - r) + tail
+    # kernels on |r| <= pi/4, the tail rt in first order
     z = r * r
     w = z * z
     v = z * r
@@ -109,68 +121,49 @@ def _kernels(x):
     hz = 0.5 * z
     w = 1.0 - hz
     c = w + (((1.0 - w) - hz) + (z * pc - r * rt))
-    return s, c, k
-
-
-@njit(cache=False, inline='always')
-def _quadrant(k):
-    """``(swap, negate sin, negate cos)`` of the quadrant ``k mod 4`` (k a float integer)."""
+    # quadrant k mod 4 by selects (bitwise | of comparisons: a short-circuit `or` is a branch, which can
+    # keep a large loop around this from vectorising)
     q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)      # k - 4 rint(k/4): -2, -1, 0, 1 or 2
-    q = q + 4.0 if q < 0.0 else q                      # 0, 1, 2, 3 (2 twice)
-    # bitwise | on the comparisons, not `or`: a short-circuit is a branch, which can keep a large loop
-    # around these functions from vectorising
-    return (q == 1.0) | (q == 3.0), q >= 2.0, (q == 1.0) | (q == 2.0)
+    q = q + 4.0 if q < 0.0 else q                      # 0, 1, 2, 3
+    swap = (q == 1.0) | (q == 3.0)
+    sv = c if swap else s
+    cv = s if swap else c
+    sv = -sv if q >= 2.0 else sv
+    cv = -cv if (q == 1.0) | (q == 2.0) else cv
+    sv = x if x == 0.0 else sv             # keeps the sign of zero
+    inside = abs(x) < X_MAX
+    return (sv if inside else math.nan), (cv if inside else math.nan)
 
 
 @njit(cache=False, inline='always')
 def vsin(x):
-    """sin(x), within 1 ulp for ``|x| < X_MAX`` (NaN beyond, as for inf and NaN).
-
-    Parameters
-    ----------
-    x : float
-        Angle (rad).
-
-    Returns
-    -------
-    float
+    """sin(x): :func:`vsincos`'s first value.
 
     Examples
     --------
     >>> vsin(1.0) == 0.8414709848078965
     True
     """
-    s, c, k = _kernels(x)
-    swap, neg_s, _ = _quadrant(k)
-    v = c if swap else s
-    v = -v if neg_s else v
-    v = x if x == 0.0 else v               # keeps the sign of zero
-    return v if abs(x) < X_MAX else math.nan
+    return vsincos(x)[0]
 
 
 @njit(cache=False, inline='always')
 def vcos(x):
-    """cos(x), within 1 ulp for ``|x| < X_MAX`` (NaN beyond, as for inf and NaN).
-
-    Parameters
-    ----------
-    x : float
-        Angle (rad).
-
-    Returns
-    -------
-    float
+    """cos(x): :func:`vsincos`'s second value.
 
     Examples
     --------
     >>> vcos(1.0) == 0.5403023058681398
     True
     """
-    s, c, k = _kernels(x)
-    swap, _, neg_c = _quadrant(k)
-    v = s if swap else c
-    v = -v if neg_c else v
-    return v if abs(x) < X_MAX else math.nan
+    return vsincos(x)[1]
+
+
+#: the same functions not inlined into numba's IR: for scalar kernels, where an inlined copy per angle and
+#: right-hand side would multiply the compile time (numba types each copy again); same arithmetic, same bits
+ssincos = njit(cache=False)(vsincos.py_func)
+ssin = njit(cache=False)(vsin.py_func)
+scos = njit(cache=False)(vcos.py_func)
 
 
 @njit(cache=False)
