@@ -187,6 +187,12 @@ def _simd_note(res: dict, g: dict) -> str:
         txt += f": other processes kept {other:.1f} of the {os.cpu_count()} cores busy meanwhile"
     if e.get("lane_utilisation") is not None:
         txt += f"; lane utilisation {e['lane_utilisation']:.3f}"
+    if e.get("steps") and e.get("runs"):
+        txt += (f"; {e['steps'] / e['runs']:.0f} RK4 steps a run at h = {e.get('h_ms')} ms: each run's stop is "
+                f"located inside its last step by scalar code (tens of RK4 steps), which the lanes do not speed up")
+    at01 = res.get("c_simd_1thread_ratio_to_c_at_0.1ms")
+    if at01 is not None:
+        txt += f"; at h = 0.1 ms, where the steps dominate, {at01:.2f}x"
     return txt
 
 
