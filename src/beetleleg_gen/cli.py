@@ -165,13 +165,19 @@ def _restore(previous) -> None:
             signal.signal(s, handler)
 
 
-def install_early_handlers() -> None:
+def install_early_handlers(prog: str | None = None) -> None:
     """Handle SIGINT/SIGTERM from now on if this process is ``python -m beetleleg_gen.NAME`` of a CLI.
 
     Called by ``beetleleg_gen/__init__.py`` while ``-m`` locates the module
-    (``sys.argv[0] == "-m"``); does nothing in any other process.
+    (``sys.argv[0] == "-m"``); does nothing in any other process. With
+    ``prog`` (the ``beetleleg`` command, once it knows its subcommand): handle
+    them from now on, naming ``prog``.
     """
     global _early_prog
+    if prog is not None:
+        _early_prog = prog
+        _install()
+        return
     argv = list(getattr(sys, "orig_argv", []))
     module = None
     for i, a in enumerate(argv[1:], 1):
@@ -182,7 +188,7 @@ def install_early_handlers() -> None:
             module = a[2:]
             break
     pkg, _, name = (module or "").partition(".")
-    if pkg == "beetleleg_gen" and name in CLI_MODULES:
+    if pkg == "beetleleg_gen" and (name in CLI_MODULES or not name):   # not name: python -m beetleleg_gen
         _early_prog = f"python -m {module}"
         _install()
 
