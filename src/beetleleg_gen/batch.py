@@ -269,6 +269,18 @@ class BatchResult:
         """Boolean mask of the cases that ran."""
         return self.reason >= 0
 
+    def to_dataframe(self):
+        """One row per case, the columns (and units) of the sweep's ``sweep.csv`` (:func:`beetleleg_gen.tidy.batch_frame`)."""
+        from beetleleg_gen.tidy import batch_frame
+
+        return batch_frame(self)
+
+    def to_xarray(self):
+        """The cases as a grid: dims ``model`` x ``x_mm`` x ``y_mm`` x ``T2`` (x ``t_f``) (:func:`beetleleg_gen.tidy.grid_dataset`)."""
+        from beetleleg_gen.tidy import grid_dataset
+
+        return grid_dataset(self.to_dataframe())
+
 
 def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool | None = None,
               step_ms: float | None = None, t_max_ms: float | None = None,

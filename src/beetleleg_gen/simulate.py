@@ -97,6 +97,12 @@ class RunResult:
         d.pop("trajectory_columns")
         return _json_ready(d)
 
+    def to_dataframe(self):
+        """The trajectory as a pandas DataFrame, the trajectory CSV's columns and units (ms, deg, rad/s, mm)."""
+        from beetleleg_gen.tidy import trajectory_frame
+
+        return trajectory_frame(self)
+
 
 def _json_ready(v):
     if isinstance(v, dict):

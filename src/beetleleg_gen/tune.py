@@ -168,6 +168,18 @@ class TuneResult:
         """Mask of positions with a tuned T2."""
         return np.array([s in SOLVED for s in self.status], dtype=bool)
 
+    def to_dataframe(self):
+        """One row per position, the columns (and units) of the sweep's ``tuned.csv`` (:func:`beetleleg_gen.tidy.tune_frame`)."""
+        from beetleleg_gen.tidy import tune_frame
+
+        return tune_frame(self)
+
+    def to_xarray(self):
+        """The positions as a grid: dims ``model`` x ``x_mm`` x ``y_mm`` (x ``t_f``); the tuned ``T2`` a variable."""
+        from beetleleg_gen.tidy import grid_dataset
+
+        return grid_dataset(self.to_dataframe(), dims=("model", "x_mm", "y_mm", "t_f"))
+
 
 def _reason_names(model: Model, codes, signed: bool = False) -> tuple[str, ...]:
     names = reason_labels(model) if signed else model.stop_reasons

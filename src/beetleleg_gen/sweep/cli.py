@@ -33,8 +33,8 @@ from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_S
 from beetleleg_gen.sweep.custom import CustomGrid, custom_sweep
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.thesis import thesis_study
-from beetleleg_gen.sweep.values import (FORMATS, parse_formats, parse_models, parse_range, parse_trajectory,
-                                        parse_values)
+from beetleleg_gen.sweep.values import (DEFAULT_FORMATS, FORMATS, parse_formats, parse_models, parse_range,
+                                        parse_trajectory, parse_values)
 from beetleleg_gen.sweep.writing import write_custom, write_thesis
 from beetleleg_gen.tune import TuneSettings, tune
 
@@ -112,8 +112,9 @@ def build_parser() -> ArgumentParser:
                    help="a run not stopped by then ends as max_time, ms (default %(default)s)")
     o = ap.add_argument_group("output")
     o.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (default %(default)s)")
-    o.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
-                   help="comma list of csv, md, png, json (default all)")
+    o.add_argument("--format", default=",".join(DEFAULT_FORMATS), metavar="LIST",
+                   help=f"comma list of {', '.join(FORMATS)} (default %(default)s; parquet and netcdf: the "
+                        "tables of the CSVs, netcdf as grids over model, x_mm, y_mm, T2, t_f)")
     o.add_argument("--threads", type=int, default=None,
                    help=f"threads for the batch kernels, 1..{max_threads()} (default all; results do not change)")
     o.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")

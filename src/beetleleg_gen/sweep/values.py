@@ -22,10 +22,13 @@ from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import get_model, model_names
 
 __all__ = ["parse_values", "parse_models", "parse_formats", "parse_range", "parse_trajectory", "FORMATS",
-           "MAX_VALUES"]
+           "DEFAULT_FORMATS", "MAX_VALUES"]
 
-#: what ``--format`` may list, in the order files are written
-FORMATS = ("csv", "md", "png", "json")
+#: what ``--format`` may list, in the order files are written: tables as csv, parquet and/or netcdf
+#: (beetleleg_gen.tidy), the report, the figures, results.json
+FORMATS = ("csv", "parquet", "netcdf", "md", "png", "json")
+#: what is written when ``--format`` is not given
+DEFAULT_FORMATS = ("csv", "md", "png", "json")
 #: most values one grid option may expand to
 MAX_VALUES = 100_000
 
@@ -154,7 +157,7 @@ def parse_models(values: list[str] | None) -> list[str]:
 
 
 def parse_formats(text: str) -> tuple[str, ...]:
-    """The ``--format`` value: a comma list of csv, md, png, json.
+    """The ``--format`` value: a comma list of csv, parquet, netcdf, md, png, json.
 
     Returns
     -------

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from beetleleg_gen import plots, report
+from beetleleg_gen import plots, report, tidy
 from beetleleg_gen.kernels import get_model
 from beetleleg_gen.output import OutputFolder, csv_text, json_text
 from beetleleg_gen.simulate import write_trajectory_csv
@@ -56,10 +56,28 @@ def _figure(out: OutputFolder, figs: list, key: str, name: str, caption: str, dr
     figs.append((key, name, caption))
 
 
-def _write_trajectory_csvs(out: OutputFolder, trajs) -> None:
+#: what a table's netCDF dimensions are: none (one ``row`` dimension) unless it is a grid of cases
+_ROWS: tuple = ()
+_TUNED_DIMS = ("model", "x_mm", "y_mm", "t_f")
+
+
+def _table(out: OutputFolder, formats, stem: str, rows: list[dict], columns: list[str], dims=_ROWS) -> None:
+    """One table as ``stem.csv`` and, as ``formats`` ask, ``stem.parquet`` / ``stem.nc`` (same columns)."""
+    if "csv" in formats:
+        out.write_text(stem + ".csv", csv_text(rows, columns))
+    for fmt, suffix in tidy.TABLE_FORMATS.items():
+        if fmt in formats:
+            out.write_bytes(stem + suffix, tidy.frame_bytes(tidy.rows_frame(rows, columns), fmt, dims))
+
+
+def _write_trajectory_csvs(out: OutputFolder, trajs, formats=("csv",)) -> None:
     for model, (r, _) in trajs:
-        write_trajectory_csv(r, out.path(f"trajectory_{model}.csv"))
-        out.adopt(f"trajectory_{model}.csv")
+        if "csv" in formats:
+            write_trajectory_csv(r, out.path(f"trajectory_{model}.csv"))
+            out.adopt(f"trajectory_{model}.csv")
+        for fmt, suffix in tidy.TABLE_FORMATS.items():
+            if fmt in formats:
+                out.write_bytes(f"trajectory_{model}{suffix}", tidy.frame_bytes(r.to_dataframe(), fmt, _ROWS))
 
 
 def _write_trajectory_pngs(out: OutputFolder, trajs, figs: list) -> None:
@@ -100,15 +118,15 @@ def _summary_grid_rows(tuned: list[dict]) -> list[dict]:
             for table, model, col, title, unit in report.GRID_TABLES for r in tuned if r["model"] == model]
 
 
-def _thesis_csvs(out: OutputFolder, study: dict) -> None:
+def _thesis_csvs(out: OutputFolder, study: dict, formats) -> None:
     for table, rows in study["tables"].items():
-        out.write_text(f"table_{table.replace('.', '_')}.csv", csv_text(rows, RUN_COLUMNS + THESIS_COLUMNS))
-    out.write_text("tuned.csv", csv_text(study["tuned"], TUNED_COLUMNS + BRACKET_COLUMNS))
-    out.write_text("summary_grids.csv", csv_text(_summary_grid_rows(study["tuned"]), _GRID_COLUMNS))
-    out.write_text("curves.csv", csv_text([r for c in study["curves"] for r in c["rows"]], CURVE_COLUMNS))
+        _table(out, formats, f"table_{table.replace('.', '_')}", rows, RUN_COLUMNS + THESIS_COLUMNS)
+    _table(out, formats, "tuned", study["tuned"], TUNED_COLUMNS + BRACKET_COLUMNS)
+    _table(out, formats, "summary_grids", _summary_grid_rows(study["tuned"]), _GRID_COLUMNS)
+    _table(out, formats, "curves", [r for c in study["curves"] for r in c["rows"]], CURVE_COLUMNS)
     if study["friction"] is not None:
-        out.write_text("friction_series.csv", csv_text(study["friction"]["rows"], RUN_COLUMNS))
-    _write_trajectory_csvs(out, study["trajectories"])
+        _table(out, formats, "friction_series", study["friction"]["rows"], RUN_COLUMNS)
+    _write_trajectory_csvs(out, study["trajectories"], formats)
 
 
 def _curve_figures(out: OutputFolder, c: dict, figs: list) -> None:
@@ -145,15 +163,15 @@ def write_thesis(out: OutputFolder, study: dict, formats, tune_settings: TuneSet
     study : dict
         From :func:`~beetleleg_gen.sweep.thesis.thesis_study`.
     formats : sequence of str
-        Which of csv, md, png, json to write.
+        Which of csv, parquet, netcdf, md, png, json to write.
     tune_settings : TuneSettings
         For the report's settings section.
     meta : dict
         The run's settings and inputs, as the manifest records them.
     """
     figs = []
-    if "csv" in formats:
-        _thesis_csvs(out, study)
+    if any(f in formats for f in ("csv", *tidy.TABLE_FORMATS)):
+        _thesis_csvs(out, study, formats)
     if "png" in formats:
         for c in study["curves"]:
             _curve_figures(out, c, figs)
@@ -222,12 +240,11 @@ def write_custom(out: OutputFolder, study: dict, formats, tune_settings: TuneSet
     :func:`~beetleleg_gen.sweep.custom.custom_sweep`.
     """
     figs = []
-    if "csv" in formats:
-        if study["torques"] is not None:
-            out.write_text("sweep.csv", csv_text(study["runs"], RUN_COLUMNS))
-        if study["tuned"]:
-            out.write_text("tuned.csv", csv_text(study["tuned"], TUNED_COLUMNS))
-        _write_trajectory_csvs(out, study["trajectories"])
+    if study["torques"] is not None:
+        _table(out, formats, "sweep", study["runs"], RUN_COLUMNS, tidy.GRID_DIMS)
+    if study["tuned"]:
+        _table(out, formats, "tuned", study["tuned"], TUNED_COLUMNS, _TUNED_DIMS)
+    _write_trajectory_csvs(out, study["trajectories"], formats)
     if "png" in formats:
         for m in study["maps"]:
             _map_figures(out, m, figs)
