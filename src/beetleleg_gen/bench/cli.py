@@ -37,6 +37,8 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
     ap.add_argument("--build-dir", default=None, help="where the C is compiled (default bench/build)")
     ap.add_argument("--no-one-time", action="store_true", help="skip the subprocess timings (derive, compile)")
+    ap.add_argument("--progress", action="store_true",
+                    help="show a progress bar (rate, time left) even when stderr is not a terminal")
     return ap
 
 
@@ -69,7 +71,9 @@ def main(argv=None) -> int:
     from beetleleg_gen.bench.run import run_bench
 
     args = build_parser().parse_args(argv)
-    report = run_bench(Path(args.out), settings_from_args(args))
+    from beetleleg_gen.progress import Progress, wanted
+
+    report = run_bench(Path(args.out), settings_from_args(args), Progress(wanted(args.progress), unit="model"))
     if not report["all_accurate"]:
         print("bench: a contender did not reach the accuracy at any step/tolerance tried (see bench.json)",
               file=sys.stderr)

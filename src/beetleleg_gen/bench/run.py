@@ -28,8 +28,13 @@ def _c_build(s: Settings, report: dict):
     return cbuild
 
 
-def run_bench(out_dir: Path, s: Settings) -> dict:
-    """Run the whole bench; write ``bench.json`` and ``bench.txt`` in ``out_dir``; return the report."""
+def run_bench(out_dir: Path, s: Settings, progress=None) -> dict:
+    """Run the whole bench; write ``bench.json`` and ``bench.txt`` in ``out_dir``; return the report.
+
+    ``progress`` (a :class:`beetleleg_gen.progress.Progress`) draws a bar over the models benched.
+    """
+    from beetleleg_gen.progress import Progress
+
     from beetleleg_gen.bench.contenders.numba_kernels import numba_threads, set_numba_threads
     from beetleleg_gen.bench.model_bench import bench_model
     from beetleleg_gen.bench.one_time import explain_llvm, global_goals, one_time_costs
@@ -44,7 +49,7 @@ def run_bench(out_dir: Path, s: Settings) -> dict:
                                  "atol_per_rtol": ATOL_PER_RTOL, "t_max_s": T_MAX_S},
                     "machine": machine, "models": {}, "notes": []}
     cbuild = _c_build(s, report)
-    for bm in BENCH_MODELS:
+    for bm in (progress or Progress(False)).iterate("bench: models", BENCH_MODELS):
         report["models"][bm.name] = bench_model(bm, s, cbuild)
     set_numba_threads(numba_threads())
     if s.one_time:

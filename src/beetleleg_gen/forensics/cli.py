@@ -21,6 +21,7 @@ from beetleleg_gen.forensics.report import json_result, render_markdown
 from beetleleg_gen.forensics.search import DEFAULT_BUDGET
 from beetleleg_gen.forensics.study import run
 from beetleleg_gen.output import OutputFolder, json_text
+from beetleleg_gen.progress import Progress, wanted
 from beetleleg_gen.thesis_data import ThesisRow
 
 __all__ = ["parse_case", "run_cases", "main"]
@@ -92,7 +93,10 @@ def main(argv=None) -> int:
     parser.add_argument("--hypothesis", metavar="NAME",
                         help="for --case: a hypothesis as the report names it (quoted), 'text', or 'best' "
                              "(run the search first)")
+    parser.add_argument("--progress", action="store_true",
+                        help="show progress bars (rate, time left) even when stderr is not a terminal")
     args = parser.parse_args(argv)
+    progress = Progress(wanted(args.progress), unit="hypothesis")
     if args.budget < 1:
         raise InputError(f"--budget = {args.budget} must be >= 1")
     if args.case or args.hypothesis is not None:
@@ -100,13 +104,13 @@ def main(argv=None) -> int:
             raise InputError("--case and --hypothesis go together: give both, e.g. --hypothesis best "
                              "--case two-link,6,8,1450")
         cases = [parse_case(c) for c in args.case]
-        hyp = run(args.budget)["best_hyp"] if args.hypothesis.strip() == "best" else Hypothesis.parse(args.hypothesis)
+        hyp = run(args.budget, progress)["best_hyp"] if args.hypothesis.strip() == "best" else Hypothesis.parse(args.hypothesis)
         print(json_text(run_cases(hyp, cases)), end="")
         return 0
     t0 = time.perf_counter()
     folder = OutputFolder(args.out, tool="beetleleg_gen.forensics")
     with folder:
-        result = run(args.budget)
+        result = run(args.budget, progress)
         folder.write_text("forensics.md", render_markdown(result))
         folder.write_text("forensics.json", json_text(json_result(result)))
         target = folder.commit({"tool": "beetleleg_gen.forensics"})

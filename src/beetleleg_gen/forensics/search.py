@@ -112,10 +112,15 @@ def _scored(h: Hypothesis) -> dict:
     return score(h) | {"hypothesis": h}
 
 
-def search(budget: int = DEFAULT_BUDGET) -> dict:
-    """Score every hypothesis of :func:`grid`; ranked best first."""
+def search(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
+    """Score every hypothesis of :func:`grid`; ranked best first (``progress(done, total)`` as they are)."""
     hyps, k = grid(budget)
-    scores = sorted((_scored(h) for h in hyps), key=rank_key)
+    scored = []
+    for i, h in enumerate(hyps, 1):
+        scored.append(_scored(h))
+        if progress is not None and (i % 16 == 0 or i == len(hyps)):
+            progress(i, len(hyps))
+    scores = sorted(scored, key=rank_key)
     return {"ranked": scores, "searched": len(hyps), "max_changed": k}
 
 

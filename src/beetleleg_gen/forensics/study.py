@@ -13,6 +13,7 @@ from beetleleg_gen.forensics.fits import output_length_profile, theta2_limit_pro
 from beetleleg_gen.forensics.hypotheses import BASELINE, Hypothesis
 from beetleleg_gen.forensics.matching import published_rows
 from beetleleg_gen.forensics.report import findings
+from beetleleg_gen.progress import Progress
 from beetleleg_gen.forensics.search import (DEFAULT_BUDGET, ascend, best_per_table, compared_rows,
                                             measurement_variants, neighbourhood, prediction_spread, predictions,
                                             rank_key, score, search, split_half_check, validation)
@@ -70,11 +71,19 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
     ----------
     budget : int
         Most hypotheses the grid searches (:func:`~beetleleg_gen.forensics.search.grid`).
-    progress : None
-        Unused (kept for callers).
+    progress : Progress, optional
+        Bars on stderr (:class:`beetleleg_gen.progress.Progress`): the grid search, then the steps after it.
     """
-    found = search(budget)
+    progress = progress or Progress(False)
+    found = search(budget, progress=progress.task("forensics: grid search"))
+    step = progress.task("forensics: refine, test, fit", unit="step")
+    steps = 6
+
+    def done(k):
+        if step is not None:
+            step(k, steps)
     ranked, n_extra, best_hyp, nb = _with_measurements(found["ranked"])
+    done(1)
     best = score(best_hyp)
     rows = published_rows()
     detail = compared_rows(rows, evaluate(best_hyp, rows))
@@ -88,8 +97,12 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "predictions": predictions(best_hyp), "prediction_spread": prediction_spread(ranked),
         "validation": validation(best_hyp), "best_hyp": best_hyp,
     }
+    done(3)
     result["split_half"] = split_half_check(best_hyp)
+    done(4)
     result["output_length"] = output_length_profile(best_hyp)
+    done(5)
     result["theta2_limit"] = theta2_limit_profile(best_hyp)
     result["findings"] = findings(result)
+    done(6)
     return result

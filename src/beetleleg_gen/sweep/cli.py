@@ -20,7 +20,6 @@ Examples
 from __future__ import annotations
 
 import argparse
-import sys
 import textwrap
 import time
 
@@ -31,6 +30,7 @@ from beetleleg_gen.kernels import check_finite, get_model, model_names
 from beetleleg_gen.output import OutputFolder
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_STEP_MS, RunSettings
 from beetleleg_gen.sweep.custom import CustomGrid, custom_sweep
+from beetleleg_gen.progress import wanted
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.thesis import thesis_study
 from beetleleg_gen.sweep.values import (DEFAULT_FORMATS, FORMATS, parse_formats, parse_models, parse_range,
@@ -209,7 +209,7 @@ def main(argv=None) -> int:
     t_ready = warm_up(models)
     t0 = time.perf_counter()
     count = Counter()
-    progress = Progress(args.progress or sys.stderr.isatty())
+    progress = Progress(wanted(args.progress), unit="case")
     with out:
         meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
         if grid is not None:
