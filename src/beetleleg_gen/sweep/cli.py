@@ -20,12 +20,17 @@ Examples
 from __future__ import annotations
 
 import argparse
+import contextlib
 import textwrap
 import time
 
 from beetleleg_gen.batch import max_threads, run_batch, set_threads
 from beetleleg_gen.cli import ArgumentParser
+from beetleleg_gen.checkpoint import Checkpoints
+from beetleleg_gen.distributed import cluster as dask_cluster
+from beetleleg_gen.distributed import CONNECT_TIMEOUT_S, parse_dask
 from beetleleg_gen.errors import InputError
+from beetleleg_gen.execution import DEFAULT_CHUNK, Executor
 from beetleleg_gen.kernels import check_finite, get_model, model_names
 from beetleleg_gen.output import OutputFolder
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_STEP_MS, RunSettings
@@ -118,6 +123,18 @@ def build_parser() -> ArgumentParser:
     o.add_argument("--threads", type=int, default=None,
                    help=f"threads for the batch kernels, 1..{max_threads()} (default all; results do not change)")
     o.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
+    d = ap.add_argument_group("chunks, resuming, Dask")
+    d.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK, metavar="N",
+                   help="cases (runs or tuned positions) per chunk: each chunk is one batch or tuning call, "
+                        "checkpointed when complete (default %(default)s; results do not change)")
+    d.add_argument("--resume", action="store_true",
+                   help="after an interrupted or killed run into the same --out with the same inputs: load its "
+                        "completed chunks (from .NAME.chunks beside --out) and run only the missing ones")
+    d.add_argument("--dask", metavar="local[:N]|tcp://HOST:PORT",
+                   help="run the chunks on Dask: a LocalCluster of N worker processes (default one per core), or "
+                        "the scheduler at that address (its workers need this package); same bytes out")
+    d.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT_S, metavar="S",
+                   help="seconds to wait for the scheduler at a --dask address (default %(default)s)")
     return ap
 
 
@@ -197,6 +214,12 @@ def warm_up(models) -> float:
     return time.perf_counter() - t0
 
 
+def _checkpoint_inputs(meta: dict, chunk_size: int) -> dict:
+    """What must be the same for ``--resume`` to use a checkpoint: the inputs and settings, the chunk size
+    (not the formats written, the threads or where the chunks run)."""
+    return {k: v for k, v in meta.items() if k != "formats"} | {"chunk_size": chunk_size}
+
+
 def main(argv=None) -> int:
     """Run the sweep the arguments ask for and write it into ``--out``; returns the exit status (0)."""
     args = build_parser().parse_args(argv)
@@ -205,30 +228,45 @@ def main(argv=None) -> int:
     run_settings, tune_settings = _settings_of(args)
     threads = set_threads(run_settings.threads)
     grid = _custom_grid(args, models)
+    if args.chunk_size < 1:
+        raise InputError(f"--chunk-size {args.chunk_size} is not allowed: give a whole number >= 1")
+    if args.dask is not None:
+        parse_dask(args.dask)
+        check_finite("--dask-timeout", args.dask_timeout, positive=True)
     out = OutputFolder(args.out, tool=TOOL)
     t_ready = warm_up(models)
-    t0 = time.perf_counter()
-    count = Counter()
-    progress = Progress(wanted(args.progress), unit="case")
-    with out:
-        meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
-        if grid is not None:
-            study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
-                                 progress=progress, count=count)
-            t_run = time.perf_counter() - t0
-            write_custom(out, study, formats, tune_settings, meta)
-            what = grid.describe(models)
-        else:
-            study = thesis_study(models, run_settings=run_settings, tune_settings=tune_settings, quick=args.quick,
-                                 progress=progress, count=count)
-            t_run = time.perf_counter() - t0
-            write_thesis(out, study, formats, tune_settings, meta)
-            what = f"thesis study, {', '.join(models)}" + (" (quick)" if args.quick else "")
-        nfiles = len(out.files) + 1
-        final = out.commit(meta)
+    with contextlib.ExitStack() as stack:
+        client, job_threads = (None, None) if args.dask is None else \
+            stack.enter_context(dask_cluster(args.dask, run_settings.threads, args.dask_timeout))
+        where = (f"{threads} thread{'s' if threads > 1 else ''}" if client is None else
+                 f"Dask {args.dask}: {len(client.scheduler_info()['workers'])} worker(s)")
+        t0 = time.perf_counter()
+        count = Counter()
+        progress = Progress(wanted(args.progress), unit="case")
+        with out:
+            meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
+            checkpoints = Checkpoints.open(out.target, _checkpoint_inputs(meta, args.chunk_size), resume=args.resume)
+            ex = Executor(args.chunk_size, checkpoints=checkpoints, client=client, threads=job_threads)
+            if grid is not None:
+                study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
+                                     progress=progress, count=count, executor=ex)
+                t_run = time.perf_counter() - t0
+                write_custom(out, study, formats, tune_settings, meta)
+                what = grid.describe(models)
+            else:
+                study = thesis_study(models, run_settings=run_settings, tune_settings=tune_settings,
+                                     quick=args.quick, progress=progress, count=count, executor=ex)
+                t_run = time.perf_counter() - t0
+                write_thesis(out, study, formats, tune_settings, meta)
+                what = f"thesis study, {', '.join(models)}" + (" (quick)" if args.quick else "")
+            nfiles = len(out.files) + 1
+            final = out.commit(meta)
+            checkpoints.remove()
     dt = time.perf_counter() - t0
     print(f"sweep: kernels ready in {t_ready:.2f} s (numba compile, or load from its cache)")
     print(f"sweep: {what}: {count.runs} runs in {t_run:.2f} s ({count.runs / max(t_run, 1e-9):,.0f} runs/s, "
-          f"{threads} thread{'s' if threads > 1 else ''}); {dt:.2f} s with writing the output")
+          f"{where}); {dt:.2f} s with writing the output")
+    print(f"sweep: {ex.chunks_run + ex.chunks_loaded} chunks of up to {args.chunk_size} cases"
+          + (f", {ex.chunks_loaded} loaded from checkpoints (--resume)" if args.resume else ""))
     print(f"sweep: wrote {nfiles} files to {final}")
     return 0

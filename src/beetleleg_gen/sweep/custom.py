@@ -20,14 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from beetleleg_gen.batch import run_batch
 from beetleleg_gen.errors import InputError
+from beetleleg_gen.execution import Executor
 from beetleleg_gen.kernels import get_model
 from beetleleg_gen.settings import RunSettings
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.rows import run_rows, tune_runs, tuned_rows
 from beetleleg_gen.sweep.trajectory import trajectory_run
-from beetleleg_gen.tune import SOLVED, TuneSettings, tune
+from beetleleg_gen.tune import SOLVED, TuneSettings
 
 __all__ = ["CustomGrid", "custom_sweep"]
 
@@ -76,25 +76,25 @@ class CustomGrid:
                 + (", tuned" if self.tune else ""))
 
 
-def _swept(model, X, Y, torques, fl, run_settings, progress, count) -> list[dict]:
+def _swept(model, X, Y, torques, fl, run_settings, progress, count, executor) -> list[dict]:
     """Every position x torque x friction torque ``fl`` of ``model``, run: one row each."""
     PX = np.repeat(X, len(torques) * len(fl))
     PY = np.repeat(Y, len(torques) * len(fl))
     PT = np.tile(np.repeat(torques, len(fl)), len(X))
     PF = np.tile(np.array(fl, dtype=float), len(X) * len(torques)) if fl != [None] else None
-    res = run_batch(model, PX, PY, PT, PF, settings=run_settings, progress=progress.task(f"runs {model}"))
+    res = executor.run_batch(model, PX, PY, PT, PF, settings=run_settings, progress=progress.task(f"runs {model}"))
     count.runs += int(res.ran.sum())
     sets = np.repeat(np.arange(1, len(X) + 1), len(torques) * len(fl))
     return run_rows(res, "sweep", [int(s) for s in sets])
 
 
-def _tuned(model, X, Y, fl, tune_settings, run_settings, progress, count) -> list[dict]:
+def _tuned(model, X, Y, fl, tune_settings, run_settings, progress, count, executor) -> list[dict]:
     """T2 for ytravel = 0 at every position x friction torque ``fl`` of ``model``: one row each."""
     PX = np.repeat(X, len(fl))
     PY = np.repeat(Y, len(fl))
     PF = np.tile(np.array(fl, dtype=float), len(X)) if fl != [None] else None
-    res = tune(model, PX, PY, PF, settings=tune_settings, run_settings=run_settings,
-               progress=progress.task(f"tune {model}"))
+    res = executor.tune(model, PX, PY, PF, settings=tune_settings, run_settings=run_settings,
+                        progress=progress.task(f"tune {model}"))
     count.runs += tune_runs(res)
     return tuned_rows(res, "tuned", [int(s) for s in np.repeat(np.arange(1, len(X) + 1), len(fl))])
 
@@ -117,14 +117,14 @@ def _trajectories(models, trajectory, runs, tuned, run_settings, count) -> list[
 
 
 def custom_sweep(models, grid: CustomGrid, *, run_settings: RunSettings, tune_settings: TuneSettings,
-                 progress: Progress, count: Counter) -> dict:
+                 progress: Progress, count: Counter, executor: Executor | None = None) -> dict:
     """Run ``grid`` for each of ``models``.
 
     Parameters
     ----------
     models : list of str
     grid : CustomGrid
-    run_settings, tune_settings, progress, count
+    run_settings, tune_settings, progress, count, executor
         As for :func:`~beetleleg_gen.sweep.thesis.thesis_study` (``tune_settings`` only with
         ``grid.tune``).
 
@@ -140,15 +140,16 @@ def custom_sweep(models, grid: CustomGrid, *, run_settings: RunSettings, tune_se
     InputError
         A trajectory without T2 where neither a tuned nor a swept run stands.
     """
+    executor = executor if executor is not None else Executor(chunk_size=0)
     X, Y = (a.ravel() for a in np.meshgrid(grid.xs, grid.ys, indexing="ij"))
     runs, tuned, maps = [], [], []
     for model in models:
         has_f = get_model(model).friction_joint >= 0
         fl = list(grid.frictions) if (has_f and grid.frictions is not None) else [None]
         if grid.torques is not None:
-            runs += _swept(model, X, Y, grid.torques, fl, run_settings, progress, count)
+            runs += _swept(model, X, Y, grid.torques, fl, run_settings, progress, count, executor)
         if grid.tune:
-            rows = _tuned(model, X, Y, fl, tune_settings, run_settings, progress, count)
+            rows = _tuned(model, X, Y, fl, tune_settings, run_settings, progress, count, executor)
             tuned += rows
             for f in fl:
                 sel = [r for r in rows if (r["t_f"] == f if f is not None else True)]

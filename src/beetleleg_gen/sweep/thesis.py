@@ -19,14 +19,14 @@ import math
 import numpy as np
 
 from beetleleg_gen import report
-from beetleleg_gen.batch import run_batch
+from beetleleg_gen.execution import Executor
 from beetleleg_gen.kernels import get_model
 from beetleleg_gen.settings import RunSettings
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.rows import run_rows, tune_runs, tuned_rows
 from beetleleg_gen.sweep.trajectory import trajectory_run
 from beetleleg_gen.thesis_data import load_rows
-from beetleleg_gen.tune import SOLVED, TuneSettings, tune
+from beetleleg_gen.tune import SOLVED, TuneSettings
 
 __all__ = ["thesis_study", "thesis_tables", "thesis_tuned", "thesis_curves", "friction_series", "FIGURES",
            "FIGURE_TITLES", "TABLES_OF_MODEL", "TUNE_TABLES", "TRAJECTORY_MM"]
@@ -51,8 +51,14 @@ _CURVE_POINTS = (17, 161)
 _FRICTION_POINTS = (11, 101)
 
 
-def thesis_tables(models, run_settings: RunSettings, progress: Progress, count: Counter) -> dict:
-    """Every row of the thesis's tables of ``models``, run.
+def _ex(executor: Executor | None) -> Executor:
+    """``executor``, or one that runs each call whole, here."""
+    return executor if executor is not None else Executor(chunk_size=0)
+
+
+def thesis_tables(models, run_settings: RunSettings, progress: Progress, count: Counter,
+                  executor: Executor | None = None) -> dict:
+    """Every row of the thesis's tables of ``models``, run (by ``executor``: default here, one chunk a table).
 
     Returns
     -------
@@ -64,9 +70,10 @@ def thesis_tables(models, run_settings: RunSettings, progress: Progress, count: 
     for model in models:
         for table in TABLES_OF_MODEL[model]:
             trows = load_rows(table)
-            res = run_batch(model, [r.x_mm for r in trows], [r.y_mm for r in trows], [r.T2 for r in trows],
-                            [r.t_f for r in trows] if get_model(model).friction_joint >= 0 else None,
-                            settings=run_settings, progress=progress.task(f"Table {table} runs"))
+            res = _ex(executor).run_batch(
+                model, [r.x_mm for r in trows], [r.y_mm for r in trows], [r.T2 for r in trows],
+                [r.t_f for r in trows] if get_model(model).friction_joint >= 0 else None,
+                settings=run_settings, progress=progress.task(f"Table {table} runs"))
             count.runs += int(res.ran.sum())
             ours = run_rows(res, table, [r.set for r in trows])
             out[table] = [report.compare_row(tr, {k: v for k, v in o.items() if k not in (
@@ -104,13 +111,13 @@ def _bracket_fields(row: dict, table: str, set_) -> dict:
 
 
 def thesis_tuned(models, tune_settings: TuneSettings, run_settings: RunSettings, progress: Progress,
-                 count: Counter) -> list[dict]:
+                 count: Counter, executor: Executor | None = None) -> list[dict]:
     """Zero-ytravel torque at every thesis position, with the thesis's bracketing rows beside it."""
     rows = []
     for model in models:
         pos = _tuned_positions(model)
-        res = tune(model, [p[2] for p in pos], [p[3] for p in pos], settings=tune_settings,
-                   run_settings=run_settings, progress=progress.task(f"tune {model}"))
+        res = _ex(executor).tune(model, [p[2] for p in pos], [p[3] for p in pos], settings=tune_settings,
+                                 run_settings=run_settings, progress=progress.task(f"tune {model}"))
         count.runs += tune_runs(res)
         for (table, set_, _, _), row in zip(pos, tuned_rows(res, "tuned", [p[1] for p in pos])):
             row.update(_bracket_fields(row, table, set_))
@@ -119,7 +126,7 @@ def thesis_tuned(models, tune_settings: TuneSettings, run_settings: RunSettings,
 
 
 def thesis_curves(models, tuned: list[dict], run_settings: RunSettings, n_points: int,
-                  count: Counter) -> list[dict]:
+                  count: Counter, executor: Executor | None = None) -> list[dict]:
     """Fine T2 curves at the figures' positions, 200 dyne*cm beyond the printed torques each side.
 
     Returns
@@ -137,7 +144,7 @@ def thesis_curves(models, tuned: list[dict], run_settings: RunSettings, n_points
         lo = max(0.0, min(r.T2 for r in trows) - 200.0)
         hi = max(r.T2 for r in trows) + 200.0
         T2 = np.round(np.linspace(lo, hi, n_points), 9)
-        res = run_batch(model, x, y, T2, None, settings=run_settings)
+        res = _ex(executor).run_batch(model, x, y, T2, None, settings=run_settings)
         count.runs += int(res.ran.sum())
         tuned_T2 = next((r["T2"] for r in tuned if r["model"] == model and (r["x_mm"], r["y_mm"]) == (x, y)),
                         math.nan)
@@ -147,12 +154,13 @@ def thesis_curves(models, tuned: list[dict], run_settings: RunSettings, n_points
     return curves
 
 
-def friction_series(run_settings: RunSettings, n_points: int, count: Counter) -> dict:
+def friction_series(run_settings: RunSettings, n_points: int, count: Counter,
+                    executor: Executor | None = None) -> dict:
     """Table 7.3 as a curve: its position and T2 (6, 8) mm, 1400, t_f from 0 to 100 (and inf: never slips)."""
     rows7 = load_rows("7.3")
     x, y, T2 = rows7[0].x_mm, rows7[0].y_mm, rows7[0].T2
     tf = np.append(np.round(np.linspace(0.0, 100.0, n_points), 9), math.inf)
-    res = run_batch("three-link", x, y, T2, tf, settings=run_settings)
+    res = _ex(executor).run_batch("three-link", x, y, T2, tf, settings=run_settings)
     count.runs += int(res.ran.sum())
     return {"x_mm": x, "y_mm": y, "T2": T2, "rows": run_rows(res, "friction_series", [1] * len(tf)),
             "thesis": rows7}
@@ -169,7 +177,7 @@ def _trajectories(models, tuned: list[dict], run_settings: RunSettings, count: C
 
 
 def thesis_study(models, *, run_settings: RunSettings, tune_settings: TuneSettings, quick: bool,
-                 progress: Progress, count: Counter) -> dict:
+                 progress: Progress, count: Counter, executor: Executor | None = None) -> dict:
     """Everything the thesis shows, reproduced: tables, tuned torques, grids, curves, friction series.
 
     Parameters
@@ -185,6 +193,9 @@ def thesis_study(models, *, run_settings: RunSettings, tune_settings: TuneSettin
     progress : Progress
     count : Counter
         Counts the runs made.
+    executor : Executor, optional
+        Where the batches and tunings run, in chunks, checkpointed (:mod:`beetleleg_gen.execution`);
+        default: here, each call whole.
 
     Returns
     -------
@@ -193,10 +204,10 @@ def thesis_study(models, *, run_settings: RunSettings, tune_settings: TuneSettin
         agreement_no_doubtful``: what :func:`~beetleleg_gen.sweep.writing.write_thesis` writes.
     """
     k = 0 if quick else 1
-    tables = thesis_tables(models, run_settings, progress, count)
-    tuned = thesis_tuned(models, tune_settings, run_settings, progress, count)
-    curves = thesis_curves(models, tuned, run_settings, _CURVE_POINTS[k], count)
-    fseries = friction_series(run_settings, _FRICTION_POINTS[k], count) if "three-link" in models else None
+    tables = thesis_tables(models, run_settings, progress, count, executor)
+    tuned = thesis_tuned(models, tune_settings, run_settings, progress, count, executor)
+    curves = thesis_curves(models, tuned, run_settings, _CURVE_POINTS[k], count, executor)
+    fseries = friction_series(run_settings, _FRICTION_POINTS[k], count, executor) if "three-link" in models else None
     trajs = _trajectories(models, tuned, run_settings, count)
     table_rows = [r for t in tables.values() for r in t]
     return {"kind": "thesis", "models": models, "tables": tables, "tuned": tuned, "curves": curves,
