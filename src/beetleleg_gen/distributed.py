@@ -86,6 +86,26 @@ def _quiet_logs():
 
 
 @contextlib.contextmanager
+def _workers_ignore_sigint():
+    """Worker processes started inside ignore SIGINT (the disposition is inherited through their exec): a
+    Ctrl-C in the terminal reaches the whole process group, and only this process should answer it (one
+    line, 130; the workers stop when the cluster is closed) -- not each worker with its traceback. (A
+    blocked signal mask is not inherited by them, so this process ignores SIGINT too while the cluster
+    starts, a second or two; SIGTERM stays handled.)"""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
 def cluster(text: str, threads: int | None = None, timeout_s: float = CONNECT_TIMEOUT_S):
     """A :class:`distributed.Client` for ``--dask text``, closed (and a local cluster stopped) after.
 
@@ -107,9 +127,10 @@ def cluster(text: str, threads: int | None = None, timeout_s: float = CONNECT_TI
 
             cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
             n = arg or cores
-            with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                          dashboard_address=None, silence_logs=logging.CRITICAL) as lc, \
-                    distributed.Client(lc) as client:
+            with _workers_ignore_sigint():
+                lc = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                              dashboard_address=None, silence_logs=logging.CRITICAL)
+            with lc, distributed.Client(lc) as client:
                 yield client, threads if threads is not None else max(1, cores // n)
             return
         try:

@@ -44,3 +44,29 @@ def test_address_with_no_scheduler_is_one_line_and_writes_nothing(tmp_path, caps
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and f"--dask '{addr}': no Dask scheduler answered" in err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_ctrl_c_to_the_process_group_is_one_line_and_exit_130(tmp_path):
+    """A terminal's Ctrl-C reaches the workers too: they ignore it, the sweep prints its one line."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from beetleleg_gen.checkpoint import checkpoint_folder
+    from tests.helpers import ROOT
+
+    out = tmp_path / "map"
+    p = subprocess.Popen([sys.executable, "-m", "beetleleg_gen.sweep", "--tune", "--x-mm", "0:23:0.5", "--y-mm",
+                          "0.5:23:0.5", "--format", "csv", "--dask", "local:2", "--chunk-size", "32", "--out",
+                          str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and not list(checkpoint_folder(out).glob("chunk-*")) and p.poll() is None:
+        time.sleep(0.05)
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and err.splitlines() == ["python -m beetleleg_gen.sweep: interrupted (SIGINT)"]
+    assert not out.exists()
