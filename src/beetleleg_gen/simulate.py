@@ -31,10 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
+from beetleleg_gen.animation import animation_file, write_animation
 from beetleleg_gen.cli import ArgumentParser, output_file, run_cli
 from beetleleg_gen.convergence import ERROR_FIELDS, refine, warn_not_converged
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, get_model, model_names
+from beetleleg_gen.run_plots import plot_file, write_run_plot
 from beetleleg_gen.settings import (DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, MAX_STEP_MS, RELEASED_STEP_MS,  # noqa: F401
                                     RunSettings, settings_from)
 
@@ -291,6 +293,10 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--trajectory", metavar="FILE.csv", type=output_file,
                     help="write the body's trajectory as CSV (a new or regular file; a link to one is followed)")
+    ap.add_argument("--plot", metavar="FILE", type=plot_file,
+                    help="plot joint angles, rates and body position against time (.png, .svg or .pdf)")
+    ap.add_argument("--animate", metavar="FILE", type=animation_file,
+                    help="animate the leg: foot, joints, body and its path (.gif; .mp4 with ffmpeg)")
     return ap
 
 
@@ -303,10 +309,14 @@ def main(argv=None) -> int:
         limits[name] = (old_lo if lo is None else lo, old_hi if hi is None else hi)
     r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
-                 trajectory=bool(args.trajectory), params=params, event_mode=args.event,
+                 trajectory=bool(args.trajectory or args.plot or args.animate), params=params, event_mode=args.event,
                  limits_deg=limits or None)
     if args.trajectory:
         write_trajectory_csv(r, args.trajectory)
+    if args.plot:
+        write_run_plot(r, args.plot)
+    if args.animate:
+        write_animation(r, args.animate)
     if args.json:
         print(json.dumps(r.to_dict(), sort_keys=True, allow_nan=False))
     else:

@@ -24,6 +24,7 @@ import contextlib
 import textwrap
 import time
 
+from beetleleg_gen import plots
 from beetleleg_gen.batch import max_threads, run_batch, set_threads
 from beetleleg_gen.cli import ArgumentParser
 from beetleleg_gen.checkpoint import Checkpoints
@@ -120,6 +121,11 @@ def build_parser() -> ArgumentParser:
     o.add_argument("--format", default=",".join(DEFAULT_FORMATS), metavar="LIST",
                    help=f"comma list of {', '.join(FORMATS)} (default %(default)s; parquet and netcdf: the "
                         "tables of the CSVs, netcdf as grids over model, x_mm, y_mm, T2, t_f)")
+    o.add_argument("--figure-format", default="png", metavar="FMT",
+                   help=f"figures as {', '.join(plots.FIGURE_FORMATS)} (default %(default)s; written when --format "
+                        "lists png)")
+    o.add_argument("--dpi", type=float, default=plots.DPI,
+                   help="resolution of the figures, dots per inch (default %(default)g; the size is fixed in inches)")
     o.add_argument("--threads", type=int, default=None,
                    help=f"threads for the batch kernels, 1..{max_threads()} (default all; results do not change)")
     o.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
@@ -197,6 +203,8 @@ def _meta(args, models, formats, run_settings: RunSettings, tune_settings: TuneS
             "tune": {"T2_lo": s.T2_lo, "T2_hi": s.T2_hi, "T2_step": s.T2_step, "tol_mm": s.tol_mm,
                      "tol_T2": s.tol_T2, "maxiter": s.maxiter},
             "model_inputs_sha256": {m: get_model(m).module.INPUTS_SHA256 for m in models}}
+    if args.figure_format != "png" or args.dpi != plots.DPI:        # recorded when not the default
+        meta.update({"figure_format": args.figure_format, "dpi": args.dpi})
     if custom:
         meta.update({"x_mm": args.x_mm, "y_mm": args.y_mm, "torque": args.torque, "friction": args.friction,
                      "tuned": bool(args.tune), "trajectory": args.trajectory})
@@ -217,7 +225,7 @@ def warm_up(models) -> float:
 def _checkpoint_inputs(meta: dict, chunk_size: int) -> dict:
     """What must be the same for ``--resume`` to use a checkpoint: the inputs and settings, the chunk size
     (not the formats written, the threads or where the chunks run)."""
-    return {k: v for k, v in meta.items() if k != "formats"} | {"chunk_size": chunk_size}
+    return {k: v for k, v in meta.items() if k not in ("formats", "figure_format", "dpi")} | {"chunk_size": chunk_size}
 
 
 def main(argv=None) -> int:
@@ -228,6 +236,12 @@ def main(argv=None) -> int:
     run_settings, tune_settings = _settings_of(args)
     threads = set_threads(run_settings.threads)
     grid = _custom_grid(args, models)
+    if args.figure_format not in plots.FIGURE_FORMATS:
+        raise InputError(f"--figure-format {args.figure_format!r} is not a figure format; allowed: "
+                         f"{', '.join(plots.FIGURE_FORMATS)}")
+    check_finite("--dpi", args.dpi, positive=True)
+    if not 10 <= args.dpi <= 1200:
+        raise InputError(f"--dpi {args.dpi:g} is not allowed: give 10..1200")
     if args.chunk_size < 1:
         raise InputError(f"--chunk-size {args.chunk_size} is not allowed: give a whole number >= 1")
     if args.dask is not None:
@@ -251,13 +265,15 @@ def main(argv=None) -> int:
                 study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
                                      progress=progress, count=count, executor=ex)
                 t_run = time.perf_counter() - t0
-                write_custom(out, study, formats, tune_settings, meta)
+                write_custom(out, study, formats, tune_settings, meta, figure_format=args.figure_format,
+                             dpi=args.dpi)
                 what = grid.describe(models)
             else:
                 study = thesis_study(models, run_settings=run_settings, tune_settings=tune_settings,
                                      quick=args.quick, progress=progress, count=count, executor=ex)
                 t_run = time.perf_counter() - t0
-                write_thesis(out, study, formats, tune_settings, meta)
+                write_thesis(out, study, formats, tune_settings, meta, figure_format=args.figure_format,
+                             dpi=args.dpi)
                 what = f"thesis study, {', '.join(models)}" + (" (quick)" if args.quick else "")
             nfiles = len(out.files) + 1
             final = out.commit(meta)

@@ -25,7 +25,7 @@ from beetleleg_gen.sweep.rows import BRACKET_COLUMNS, CURVE_COLUMNS, RUN_COLUMNS
 from beetleleg_gen.sweep.thesis import FIGURE_TITLES
 from beetleleg_gen.tune import TuneSettings
 
-__all__ = ["write_thesis", "write_custom", "map_grid", "STATUS_ORDER"]
+__all__ = ["write_thesis", "write_custom", "map_grid", "Figures", "STATUS_ORDER"]
 
 #: tuning statuses in the colour order of the status maps
 STATUS_ORDER = ["ok", "t2_tol", "maxiter", "jump", "no_bracket", "nan", "unreachable", "theta1_limit",
@@ -49,9 +49,30 @@ def _tf_tag(t_f) -> str:
     return "_tf" + ("inf" if math.isinf(t_f) else format(t_f, "g").replace(".", "p"))
 
 
-def _figure(out: OutputFolder, figs: list, key: str, name: str, caption: str, draw) -> None:
-    """Draw a figure with ``draw(path)`` into ``out``, adopt it and note it in ``figs``."""
-    draw(out.path(name))
+class Figures(list):
+    """The figures written so far, as ``(key, file, caption)``, and how they are written.
+
+    Attributes
+    ----------
+    fmt : str
+        png, svg or pdf (:data:`beetleleg_gen.plots.FIGURE_FORMATS`): the files' suffix too.
+    dpi : float
+        Resolution of raster output (PNG, and images inside SVG / PDF).
+    """
+
+    def __init__(self, fmt: str = "png", dpi: float = plots.DPI):
+        super().__init__()
+        self.fmt = fmt
+        self.dpi = dpi
+
+
+def _figure(out: OutputFolder, figs: Figures, key: str, name: str, caption: str, draw) -> None:
+    """Draw a figure with ``draw(None)`` (a ``plots`` function: returns the Figure), save it into ``out`` in
+    ``figs``' format (``name``'s ``.png`` becomes the format's suffix), adopt it and note it in ``figs``."""
+    if isinstance(figs, Figures) and figs.fmt != "png":
+        name = name[:-len(".png")] + "." + figs.fmt
+    fig = draw(None)
+    plots.save(fig, out.path(name), getattr(figs, "fmt", "png"), getattr(figs, "dpi", plots.DPI))
     out.adopt(name)
     figs.append((key, name, caption))
 
@@ -153,7 +174,8 @@ def _friction_figure(out: OutputFolder, fr: dict, figs: list) -> None:
                                                     [r["ytravel_mm"] for r in fin], pub))
 
 
-def write_thesis(out: OutputFolder, study: dict, formats, tune_settings: TuneSettings, meta: dict) -> None:
+def write_thesis(out: OutputFolder, study: dict, formats, tune_settings: TuneSettings, meta: dict, *,
+                 figure_format: str = "png", dpi: float = plots.DPI) -> None:
     """Write the thesis study's CSVs, figures, report and JSON into ``out``.
 
     Parameters
@@ -168,8 +190,10 @@ def write_thesis(out: OutputFolder, study: dict, formats, tune_settings: TuneSet
         For the report's settings section.
     meta : dict
         The run's settings and inputs, as the manifest records them.
+    figure_format, dpi
+        How figures are written (png, svg, pdf; dots per inch), when ``formats`` has ``png``.
     """
-    figs = []
+    figs = Figures(figure_format, dpi)
     if any(f in formats for f in ("csv", *tidy.TABLE_FORMATS)):
         _thesis_csvs(out, study, formats)
     if "png" in formats:
@@ -233,13 +257,15 @@ def _map_figures(out: OutputFolder, m: dict, figs: list) -> None:
             lambda path: plots.plot_status_map(path, f"tuning status, {where}", m["xs"], m["ys"], st, STATUS_ORDER))
 
 
-def write_custom(out: OutputFolder, study: dict, formats, tune_settings: TuneSettings, meta: dict) -> None:
+def write_custom(out: OutputFolder, study: dict, formats, tune_settings: TuneSettings, meta: dict, *,
+                 figure_format: str = "png", dpi: float = plots.DPI) -> None:
     """Write a custom sweep's CSVs, heat maps, report and JSON into ``out``.
 
     Parameters are those of :func:`write_thesis`, ``study`` from
-    :func:`~beetleleg_gen.sweep.custom.custom_sweep`.
+    :func:`~beetleleg_gen.sweep.custom.custom_sweep`. Heat maps are drawn only for a grid of more than one
+    x and more than one y.
     """
-    figs = []
+    figs = Figures(figure_format, dpi)
     if study["torques"] is not None:
         _table(out, formats, "sweep", study["runs"], RUN_COLUMNS, tidy.GRID_DIMS)
     if study["tuned"]:
@@ -247,7 +273,8 @@ def write_custom(out: OutputFolder, study: dict, formats, tune_settings: TuneSet
     _write_trajectory_csvs(out, study["trajectories"], formats)
     if "png" in formats:
         for m in study["maps"]:
-            _map_figures(out, m, figs)
+            if len(m["xs"]) > 1 and len(m["ys"]) > 1:
+                _map_figures(out, m, figs)
         _write_trajectory_pngs(out, study["trajectories"], figs)
     _write_report_and_json(out, study, formats,
                            lambda: report.render_sweep_report(study, tune_settings, meta, figs, formats))
