@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -25,8 +26,16 @@ def _snapshot(folder: Path) -> dict:
 
 
 def _leftovers(target: Path) -> list[str]:
-    """Hidden temporary folders and lock files of ``target`` beside it."""
-    return sorted(p.name for p in target.parent.iterdir() if p.name.startswith(f".{target.name}."))
+    """Hidden temporary folders and lock files of ``target`` beside it -- not its checkpoint folder
+    ``.NAME.chunks``, kept after an interrupt for ``--resume`` (:func:`_checkpoints_whole` checks it)."""
+    return sorted(p.name for p in target.parent.iterdir()
+                  if p.name.startswith(f".{target.name}.") and p.name != f".{target.name}.chunks")
+
+
+def _checkpoints_whole(target: Path) -> bool:
+    """The checkpoint folder beside ``target``, if any, holds its inputs and whole chunks, nothing half-written."""
+    cp = target.parent / f".{target.name}.chunks"
+    return not cp.exists() or all(re.fullmatch(r"chunk-\d{4}-\d{5}\.pkl|inputs\.json", p.name) for p in cp.iterdir())
 
 
 @pytest.fixture
@@ -133,7 +142,7 @@ def test_a_signal_at_any_moment_of_a_sweep_leaves_nothing_and_exits_128_plus_its
         target = tmp_path / f"out_{delay}"
         code, err = _interrupt(target, sig, delay)
         assert (code, err) == (128 + sig, f"python -m beetleleg_gen.sweep: interrupted ({sig.name})\n"), delay
-        assert not target.exists() and _leftovers(target) == [], delay
+        assert not target.exists() and _leftovers(target) == [] and _checkpoints_whole(target), delay
 
 
 @pytest.mark.slow
@@ -146,4 +155,4 @@ def test_an_interrupted_rerun_leaves_the_previous_result_as_it_was(tmp_path):
     for sig in (signal.SIGTERM, signal.SIGINT):
         code, err = _interrupt(target, sig, "writing")
         assert code == 128 + sig and err.count("\n") == 1 and "Traceback" not in err, err
-        assert _snapshot(target) == before and _leftovers(target) == []
+        assert _snapshot(target) == before and _leftovers(target) == [] and _checkpoints_whole(target)

@@ -162,7 +162,8 @@ def test_failure_while_writing_leaves_no_partial_folder(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError):
         sweep.main(["--model", "two-link", "--x-mm", "6", "--y-mm", "8", "--torque", "1400", "--out",
                     str(tmp_path / "out")])
-    assert list(tmp_path.iterdir()) == []
+    assert [p.name for p in tmp_path.iterdir()] == [".out.chunks"]      # the runs, kept for --resume
+    assert sorted(p.name for p in (tmp_path / ".out.chunks").iterdir()) == ["chunk-0001-00000.pkl", "inputs.json"]
 
 
 def test_command_line_errors_are_one_line_without_traceback_in_a_real_process(tmp_path):

@@ -183,6 +183,16 @@ def _validation_section(result: dict) -> list[str]:
                                                     f"{d['median_abs']:.3g})" for c, d in cols.items())
                         for t, cols in v["tables"].items())
         L.append(f"* {label}: **{v['matches']} of {v['cells']}** held-out cells to the printed digit -- {per}")
+    if "blind" in result:
+        b = result["blind"]
+        per = "; ".join(f"Table {t}: " + ", ".join(f"{c.split('_')[0]} {d['matches']}/{d['n']}" for c, d in cols.items())
+                        for t, cols in b["tables"].items())
+        same = ("" if "same_as_now" not in b else
+                " Today's predictions of the same hypothesis are the same numbers." if b["same_as_now"] else
+                f" Today's predictions differ in {len(b['changed'])} cells (the stored ones are scored).")
+        L.append(f"* as committed before the rows were printed (`data/blind_predictions.json`, commit "
+                 f"{b['commit'][:7]} of {b['commit_date'][:10]}, hypothesis as it was then): **{b['matches']} of "
+                 f"{b['cells']}** -- {per}.{same}")
     L += ["", "| table | set | x, y | T2 | t_f | time_ms | xtravel_mm | ytravel_mm |", "|---|---|---|---|---|---|---|---|"]
     rng = {(d["table"], d["set"], d["T2"], d["t_f"]): d for d in spread["rows"]}
     for p in val["rows"]:

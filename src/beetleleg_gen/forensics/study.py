@@ -8,6 +8,7 @@ two fits; the findings.
 
 from __future__ import annotations
 
+from beetleleg_gen.forensics.blind import blind_validation
 from beetleleg_gen.forensics.emulation import evaluate
 from beetleleg_gen.forensics.fits import output_length_profile, theta2_limit_profile
 from beetleleg_gen.forensics.hypotheses import BASELINE, Hypothesis
@@ -97,6 +98,7 @@ def run(budget: int = DEFAULT_BUDGET, progress=None) -> dict:
         "predictions": predictions(best_hyp), "prediction_spread": prediction_spread(ranked),
         "validation": validation(best_hyp), "best_hyp": best_hyp,
     }
+    result["blind"] = blind_validation(result["predictions"])
     done(3)
     result["split_half"] = split_half_check(best_hyp)
     done(4)

@@ -27,7 +27,7 @@ The modules, in the order a sweep uses them
 :mod:`~beetleleg_gen.sweep.values`
     the options' values: grids, models, formats, the tuning range, ``--trajectory``;
 :mod:`~beetleleg_gen.sweep.progress`
-    the progress bar and the count of runs;
+    the progress bars (:mod:`beetleleg_gen.progress`, tqdm) and the count of runs;
 :mod:`~beetleleg_gen.sweep.thesis`
     the thesis's facts (tables, figures, tuned positions) and its study;
 :mod:`~beetleleg_gen.sweep.custom`

@@ -11,4 +11,4 @@ from __future__ import annotations
 
 from beetleleg_gen.progress import Counter, Progress
 
-__all__ = ["Progress", "Counter"]
+__all__: list[str] = []      # Progress and Counter are beetleleg_gen.progress's, imported here as before
