@@ -67,13 +67,19 @@ examples:
       positions are recorded as such)
   {PROG} --model three-link --tune --x-mm 6 --y-mm 8 --friction 10:100:10
       tuned T2 against the friction torque at joint 3
+  {PROG} --tune --x-mm 0:23:0.5 --y-mm 0.5:23:0.5 --dask local:2 --out out/map
+      a tuned map of 2,162 positions per model on a Dask LocalCluster of 2 worker
+      processes (same bytes as a local run); after a kill: the same with --resume
 
 values: a list 6,10,14 or an inclusive range START:STOP:STEP; write a value
 starting with '-' as --x-mm=-2:4:1. Units: positions mm (body centre of mass
 relative to the foot), torques dyne*cm (= g*cm^2/s^2), times ms.
 outputs (in --out): table_*.csv / sweep.csv / tuned.csv (one row per run or
-position), report.md, PNG figures, results.json, manifest.json (written last;
-the folder appears only when complete). Exit status 2 on bad input.
+position; also .parquet / .nc with --format), report.md, figures (PNG, SVG or
+PDF: --figure-format), results.json, manifest.json (written last; the folder
+appears only when complete). Completed chunks are kept in .NAME.chunks beside
+--out until then: after an interrupt or a kill, the same command with --resume
+runs only the missing ones. Exit status 2 on bad input.
 """
 
 
