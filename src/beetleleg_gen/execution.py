@@ -131,12 +131,12 @@ def concat(parts: list):
     return type(first)(**{f.name: _cat([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(first)})
 
 
-def _cases(n_hint, *arrays):
-    """The per-case arrays broadcast to one length (None stays None)."""
-    given = [np.asarray(a, dtype=np.float64) for a in arrays if a is not None]
-    n = max([a.size for a in given] + [n_hint])
+def _cases(*arrays) -> tuple[int, list]:
+    """The per-case arrays (scalars, lists or arrays) broadcast to one length ``n``; None stays None."""
+    given = [np.asarray(a, dtype=np.float64).ravel() for a in arrays if a is not None]
+    n = max([a.size for a in given] + [1])
     return n, [None if a is None else np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64).ravel()
-                                                                           if np.ndim(a) else a, (n,)))
+                                                                           if np.ndim(a) else float(a), (n,)))
                for a in arrays]
 
 
@@ -167,13 +167,13 @@ class Executor:
 
     def run_batch(self, model: str, x_mm, y_mm, T2, t_f=None, *, settings, progress=None):
         """:func:`~beetleleg_gen.batch.run_batch` of these cases, chunked (``progress(done, total)`` per chunk)."""
-        n, (x, y, t2, tf) = _cases(1, x_mm, y_mm, T2, t_f)
+        n, (x, y, t2, tf) = _cases(x_mm, y_mm, T2, t_f)
         return self._run(n, lambda sl: Job("batch", model, x[sl], y[sl], t2[sl], None if tf is None else tf[sl],
                                            settings, None, self.threads), progress)
 
     def tune(self, model: str, x_mm, y_mm, t_f=None, *, settings, run_settings, progress=None):
         """:func:`~beetleleg_gen.tune.tune` at these positions, chunked."""
-        n, (x, y, tf) = _cases(1, x_mm, y_mm, t_f)
+        n, (x, y, tf) = _cases(x_mm, y_mm, t_f)
         return self._run(n, lambda sl: Job("tune", model, x[sl], y[sl], None, None if tf is None else tf[sl],
                                            run_settings, settings, self.threads), progress)
 

@@ -230,8 +230,11 @@ def warm_up(models) -> float:
 
 def _checkpoint_inputs(meta: dict, chunk_size: int) -> dict:
     """What must be the same for ``--resume`` to use a checkpoint: the inputs and settings, the chunk size
-    (not the formats written, the threads or where the chunks run)."""
-    return {k: v for k, v in meta.items() if k not in ("formats", "figure_format", "dpi")} | {"chunk_size": chunk_size}
+    and the package's version (not the formats written, the threads or where the chunks run)."""
+    from beetleleg_gen import __version__
+
+    return {k: v for k, v in meta.items() if k not in ("formats", "figure_format", "dpi")} | \
+        {"chunk_size": chunk_size, "beetleleg_gen": __version__}
 
 
 def main(argv=None) -> int:
@@ -289,6 +292,7 @@ def main(argv=None) -> int:
     print(f"sweep: {what}: {count.runs} runs in {t_run:.2f} s ({count.runs / max(t_run, 1e-9):,.0f} runs/s, "
           f"{where}); {dt:.2f} s with writing the output")
     print(f"sweep: {ex.chunks_run + ex.chunks_loaded} chunks of up to {args.chunk_size} cases"
-          + (f", {ex.chunks_loaded} loaded from checkpoints (--resume)" if args.resume else ""))
+          + (f", {ex.chunks_loaded} loaded from checkpoints (--resume; their runs are counted above)"
+             if args.resume else ""))
     print(f"sweep: wrote {nfiles} files to {final}")
     return 0
