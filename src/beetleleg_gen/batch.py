@@ -274,6 +274,18 @@ class BatchResult:
         """Boolean mask of the cases that ran."""
         return self.reason >= 0
 
+    def to_dataframe(self):
+        """One row per case, the columns (and units) of the sweep's ``sweep.csv`` (:func:`beetleleg_gen.tidy.batch_frame`)."""
+        from beetleleg_gen.tidy import batch_frame
+
+        return batch_frame(self)
+
+    def to_xarray(self):
+        """The cases as a grid: dims ``model`` x ``x_mm`` x ``y_mm`` x ``T2`` (x ``t_f``) (:func:`beetleleg_gen.tidy.grid_dataset`)."""
+        from beetleleg_gen.tidy import grid_dataset
+
+        return grid_dataset(self.to_dataframe())
+
 
 def run_batch(model: str | Model | None = None, x_mm=None, y_mm=None, T2=None, t_f=None, *, spec=None,
               frictionless: bool | None = None,

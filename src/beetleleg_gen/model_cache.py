@@ -60,13 +60,16 @@ from pathlib import Path
 
 from beetleleg_gen.errors import InputError
 
-__all__ = ["CACHE_ENV", "cache_dir", "cache_key", "cached_module_path", "load_model", "derive_to_cache"]
+__all__ = ["CACHE_ENV", "cache_dir", "cache_key", "cached_module_path", "load_model", "load_model_text",
+           "derive_to_cache", "spec_source"]
 
 #: environment variable overriding the cache folder
 CACHE_ENV = "BEETLELEG_CACHE_DIR"
 #: the package the cached modules are imported under (``beetleleg_gen_user.<module>_<key>``)
 _USER_PACKAGE = "beetleleg_gen_user"
 _MANIFEST = "manifest.json"
+#: model name -> (spec file name, text) of the models loaded from spec files in this process
+_SOURCES: dict[str, tuple[str, str]] = {}
 
 
 def cache_dir() -> Path:
@@ -242,4 +245,37 @@ def load_model(spec_path):
     module_path, _ = derive_to_cache(spec_path)
     module = _import(module_path, cache_key(spec))
     check_solver_sources(module)
+    _SOURCES[spec.name] = (Path(spec.path).name, (module_path.parent / Path(spec.path).name).read_text("utf-8"))
     return register_model(Model(spec.name, module))
+
+
+def spec_source(name: str) -> tuple[str, str] | None:
+    """``(file name, text)`` of the spec the model ``name`` was loaded from in this process, or None
+    (a shipped model, or one not loaded from a spec): what another process needs to load it too."""
+    return _SOURCES.get(name)
+
+
+def load_model_text(file_name: str, text: str):
+    """:func:`load_model` of a spec given as text (e.g. sent to a Dask worker): the text is kept
+    under the cache's ``specs/`` folder, named by its hash, then loaded from there."""
+    from beetleleg_gen.kernels import get_model
+
+    if _SOURCES.get(name := _name_of(text)) == (file_name, text):
+        return get_model(name)
+    folder = cache_dir() / "specs" / hashlib.sha256(text.encode()).hexdigest()[:20]
+    path = folder / Path(file_name).name
+    if not path.is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / f".{path.name}.{os.getpid()}.tmp"
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    return load_model(path)
+
+
+def _name_of(text: str) -> str | None:
+    import tomllib
+
+    try:
+        return tomllib.loads(text).get("model", {}).get("name")
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return None

@@ -20,23 +20,29 @@ Examples
 from __future__ import annotations
 
 import argparse
-import sys
+import contextlib
 import textwrap
 import time
 from pathlib import Path
 
+from beetleleg_gen import plots
 from beetleleg_gen.batch import max_threads, run_batch, set_threads
 from beetleleg_gen.cli import ArgumentParser
+from beetleleg_gen.checkpoint import Checkpoints
+from beetleleg_gen.distributed import cluster as dask_cluster
+from beetleleg_gen.distributed import CONNECT_TIMEOUT_S, parse_dask
 from beetleleg_gen.errors import InputError
+from beetleleg_gen.execution import DEFAULT_CHUNK, Executor
 from beetleleg_gen.kernels import check_finite, get_model, model_names
 from beetleleg_gen.model_cache import load_model
 from beetleleg_gen.output import OutputFolder
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, RELEASED_STEP_MS, RunSettings
 from beetleleg_gen.sweep.custom import CustomGrid, custom_sweep
+from beetleleg_gen.progress import wanted
 from beetleleg_gen.sweep.progress import Counter, Progress
 from beetleleg_gen.sweep.thesis import thesis_study
-from beetleleg_gen.sweep.values import (FORMATS, parse_formats, parse_models, parse_range, parse_trajectory,
-                                        parse_values)
+from beetleleg_gen.sweep.values import (DEFAULT_FORMATS, FORMATS, parse_formats, parse_models, parse_range,
+                                        parse_trajectory, parse_values)
 from beetleleg_gen.sweep.writing import write_custom, write_thesis
 from beetleleg_gen.tune import TuneSettings, tune
 
@@ -63,13 +69,19 @@ examples:
       positions are recorded as such)
   {PROG} --model three-link --tune --x-mm 6 --y-mm 8 --friction 10:100:10
       tuned T2 against the friction torque at joint 3
+  {PROG} --tune --x-mm 0:23:0.5 --y-mm 0.5:23:0.5 --dask local:2 --out out/map
+      a tuned map of 2,162 positions per model on a Dask LocalCluster of 2 worker
+      processes (same bytes as a local run); after a kill: the same with --resume
 
 values: a list 6,10,14 or an inclusive range START:STOP:STEP; write a value
 starting with '-' as --x-mm=-2:4:1. Units: positions mm (body centre of mass
 relative to the foot), torques dyne*cm (= g*cm^2/s^2), times ms.
 outputs (in --out): table_*.csv / sweep.csv / tuned.csv (one row per run or
-position), report.md, PNG figures, results.json, manifest.json (written last;
-the folder appears only when complete). Exit status 2 on bad input.
+position; also .parquet / .nc with --format), report.md, figures (PNG, SVG or
+PDF: --figure-format), results.json, manifest.json (written last; the folder
+appears only when complete). Completed chunks are kept in .NAME.chunks beside
+--out until then: after an interrupt or a kill, the same command with --resume
+runs only the missing ones. Exit status 2 on bad input.
 """
 
 
@@ -117,11 +129,29 @@ def build_parser() -> ArgumentParser:
                    help="a run not stopped by then ends as max_time, ms (default %(default)s)")
     o = ap.add_argument_group("output")
     o.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (default %(default)s)")
-    o.add_argument("--format", default=",".join(FORMATS), metavar="LIST",
-                   help="comma list of csv, md, png, json (default all)")
+    o.add_argument("--format", default=",".join(DEFAULT_FORMATS), metavar="LIST",
+                   help=f"comma list of {', '.join(FORMATS)} (default %(default)s; parquet and netcdf: the "
+                        "tables of the CSVs, netcdf as grids over model, x_mm, y_mm, T2, t_f)")
+    o.add_argument("--figure-format", default="png", metavar="FMT",
+                   help=f"figures as {', '.join(plots.FIGURE_FORMATS)} (default %(default)s; written when --format "
+                        "lists png)")
+    o.add_argument("--dpi", type=float, default=plots.DPI,
+                   help="resolution of the figures, dots per inch (default %(default)g; the size is fixed in inches)")
     o.add_argument("--threads", type=int, default=None,
                    help=f"threads for the batch kernels, 1..{max_threads()} (default all; results do not change)")
     o.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
+    d = ap.add_argument_group("chunks, resuming, Dask")
+    d.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK, metavar="N",
+                   help="cases (runs or tuned positions) per chunk: each chunk is one batch or tuning call, "
+                        "checkpointed when complete (default %(default)s; results do not change)")
+    d.add_argument("--resume", action="store_true",
+                   help="after an interrupted or killed run into the same --out with the same inputs: load its "
+                        "completed chunks (from .NAME.chunks beside --out) and run only the missing ones")
+    d.add_argument("--dask", metavar="local[:N]|tcp://HOST:PORT",
+                   help="run the chunks on Dask: a LocalCluster of N worker processes (default one per core), or "
+                        "the scheduler at that address (its workers need this package); same bytes out")
+    d.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT_S, metavar="S",
+                   help="seconds to wait for the scheduler at a --dask address (default %(default)s)")
     return ap
 
 
@@ -184,6 +214,8 @@ def _meta(args, models, formats, run_settings: RunSettings, tune_settings: TuneS
             "tune": {"T2_lo": s.T2_lo, "T2_hi": s.T2_hi, "T2_step": s.T2_step, "tol_mm": s.tol_mm,
                      "tol_T2": s.tol_T2, "maxiter": s.maxiter},
             "model_inputs_sha256": {m: get_model(m).module.INPUTS_SHA256 for m in models}}
+    if args.figure_format != "png" or args.dpi != plots.DPI:        # recorded when not the default
+        meta.update({"figure_format": args.figure_format, "dpi": args.dpi})
     if custom:
         meta.update({"x_mm": args.x_mm, "y_mm": args.y_mm, "torque": args.torque, "friction": args.friction,
                      "tuned": bool(args.tune), "trajectory": args.trajectory})
@@ -207,6 +239,15 @@ def warm_up(models) -> float:
     return time.perf_counter() - t0
 
 
+def _checkpoint_inputs(meta: dict, chunk_size: int) -> dict:
+    """What must be the same for ``--resume`` to use a checkpoint: the inputs and settings, the chunk size
+    and the package's version (not the formats written, the threads or where the chunks run)."""
+    from beetleleg_gen import __version__
+
+    return {k: v for k, v in meta.items() if k not in ("formats", "figure_format", "dpi")} | \
+        {"chunk_size": chunk_size, "beetleleg_gen": __version__}
+
+
 def main(argv=None) -> int:
     """Run the sweep the arguments ask for and write it into ``--out``; returns the exit status (0)."""
     args = build_parser().parse_args(argv)
@@ -225,32 +266,56 @@ def main(argv=None) -> int:
     run_settings, tune_settings = _settings_of(args)
     threads = set_threads(run_settings.threads)
     grid = _custom_grid(args, models)
+    if args.figure_format not in plots.FIGURE_FORMATS:
+        raise InputError(f"--figure-format {args.figure_format!r} is not a figure format; allowed: "
+                         f"{', '.join(plots.FIGURE_FORMATS)}")
+    check_finite("--dpi", args.dpi, positive=True)
+    if not 10 <= args.dpi <= 1200:
+        raise InputError(f"--dpi {args.dpi:g} is not allowed: give 10..1200")
+    if args.chunk_size < 1:
+        raise InputError(f"--chunk-size {args.chunk_size} is not allowed: give a whole number >= 1")
+    if args.dask is not None:
+        parse_dask(args.dask)
+        check_finite("--dask-timeout", args.dask_timeout, positive=True)
     out = OutputFolder(args.out, tool=TOOL)
     t_ready = warm_up(models)
-    t0 = time.perf_counter()
-    count = Counter()
-    progress = Progress(args.progress or sys.stderr.isatty())
-    with out:
-        meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
-        if specs:
-            meta["spec_files"] = specs
-        if grid is not None:
-            study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
-                                 progress=progress, count=count)
-            t_run = time.perf_counter() - t0
-            write_custom(out, study, formats, tune_settings, meta)
-            what = grid.describe(models)
-        else:
-            study = thesis_study(models, run_settings=run_settings, tune_settings=tune_settings, quick=args.quick,
-                                 progress=progress, count=count)
-            t_run = time.perf_counter() - t0
-            write_thesis(out, study, formats, tune_settings, meta)
-            what = f"thesis study, {', '.join(models)}" + (" (quick)" if args.quick else "")
-        nfiles = len(out.files) + 1
-        final = out.commit(meta)
+    with contextlib.ExitStack() as stack:
+        client, job_threads = (None, None) if args.dask is None else \
+            stack.enter_context(dask_cluster(args.dask, run_settings.threads, args.dask_timeout))
+        where = (f"{threads} thread{'s' if threads > 1 else ''}" if client is None else
+                 f"Dask {args.dask}: {len(client.scheduler_info()['workers'])} worker(s)")
+        t0 = time.perf_counter()
+        count = Counter()
+        progress = Progress(wanted(args.progress), unit="case")
+        with out:
+            meta = _meta(args, models, formats, run_settings, tune_settings, grid is not None)
+            if specs:
+                meta["spec_files"] = specs
+            checkpoints = Checkpoints.open(out.target, _checkpoint_inputs(meta, args.chunk_size), resume=args.resume)
+            ex = Executor(args.chunk_size, checkpoints=checkpoints, client=client, threads=job_threads)
+            if grid is not None:
+                study = custom_sweep(models, grid, run_settings=run_settings, tune_settings=tune_settings,
+                                     progress=progress, count=count, executor=ex)
+                t_run = time.perf_counter() - t0
+                write_custom(out, study, formats, tune_settings, meta, figure_format=args.figure_format,
+                             dpi=args.dpi)
+                what = grid.describe(models)
+            else:
+                study = thesis_study(models, run_settings=run_settings, tune_settings=tune_settings,
+                                     quick=args.quick, progress=progress, count=count, executor=ex)
+                t_run = time.perf_counter() - t0
+                write_thesis(out, study, formats, tune_settings, meta, figure_format=args.figure_format,
+                             dpi=args.dpi)
+                what = f"thesis study, {', '.join(models)}" + (" (quick)" if args.quick else "")
+            nfiles = len(out.files) + 1
+            final = out.commit(meta)
+            checkpoints.remove()
     dt = time.perf_counter() - t0
     print(f"sweep: kernels ready in {t_ready:.2f} s (numba compile, or load from its cache)")
     print(f"sweep: {what}: {count.runs} runs in {t_run:.2f} s ({count.runs / max(t_run, 1e-9):,.0f} runs/s, "
-          f"{threads} thread{'s' if threads > 1 else ''}); {dt:.2f} s with writing the output")
+          f"{where}); {dt:.2f} s with writing the output")
+    print(f"sweep: {ex.chunks_run + ex.chunks_loaded} chunks of up to {args.chunk_size} cases"
+          + (f", {ex.chunks_loaded} loaded from checkpoints (--resume; their runs are counted above)"
+             if args.resume else ""))
     print(f"sweep: wrote {nfiles} files to {final}")
     return 0
