@@ -175,3 +175,23 @@ def test_sweep_runs_a_spec_beside_a_shipped_model(tmp_path):
 
 def test_the_session_cache_is_not_the_users(model_cache_dir):
     assert os.environ[CACHE_ENV] == str(model_cache_dir)
+
+
+@pytest.mark.slow
+def test_a_spec_sweep_on_dask_workers_gives_the_local_bytes(tmp_path):
+    pytest.importorskip("distributed")
+    env = {CACHE_ENV: str(tmp_path / "cache")}
+    path = _spec(tmp_path)
+    common = ["-m", "beetleleg_gen.sweep", "--spec", str(path), "--x-mm", "6,8", "--y-mm", "8", "--tune",
+              "--format", "csv", "--chunk-size", "1"]
+    local = run_cli(*common, "--out", str(tmp_path / "local"), env=env)
+    assert local.returncode == 0, local.stderr
+    worker_cache = tmp_path / "worker-cache"       # the workers have never seen the spec: they get its text
+    dask = run_cli(*common, "--out", str(tmp_path / "dask"), "--dask", "local:2",
+                   env={CACHE_ENV: str(worker_cache)})
+    assert dask.returncode == 0, dask.stderr
+    for name in ("sweep.csv", "tuned.csv"):
+        if (tmp_path / "local" / name).exists():
+            assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "local" / name).read_bytes()
+    assert (tmp_path / "local" / "tuned.csv").exists()
+    assert any((worker_cache / "specs").iterdir())
