@@ -5,6 +5,20 @@
 as frame loads) and takes its equations with ``LagrangesMethod``; it shares
 nothing with :mod:`beetleleg_gen.derive.chain` but the spec. :func:`structural_checks`
 verifies properties any correct mass matrix, velocity and gravity terms have.
+Both expand and simplify symbolic differences: exact, but their cost doubles
+with every link (LagrangesMethod takes minutes at 8 links).
+
+:func:`compare_exactly` is the check every derivation runs
+(:mod:`beetleleg_gen.derive.pipeline`), fast for long chains. ``sympy.physics.mechanics``
+builds the chain's kinematics independently -- each link a frame oriented
+relative to the ground, each mass a point whose velocity and acceleration come
+from ``v2pt_theory`` and the frames' angular velocities -- and Kane's equations
+``sum_k m_k v_k,r . v_k,s`` (mass matrix) and ``sum_k v_k,r . (-m_k a_k - m_k g y)
++ torques`` (forcing) are then formed from those vectors at random points where
+every value is rational (:class:`beetleleg_gen.derive.exact.RationalPoint`), as are
+our ``M`` and ``tau - C - G``. The arithmetic is exact: a single differing entry
+proves a derivation wrong, and agreement at every point is a randomized
+identity test whose false-pass probability is below 1e-9 per point.
 
 Examples
 --------
@@ -13,6 +27,8 @@ Examples
 >>> eom = EquationsOfMotion.from_spec(load_spec(MODELS_DIR / "two_link.toml"))
 >>> compare_with_mechanics(eom)
 {'mass_matrix': True, 'forcing': True}
+>>> compare_exactly(eom)
+{'method': 'kane-exact-rational', 'points': 3, 'mass_matrix': True, 'forcing': True, 'difference': ''}
 """
 
 from __future__ import annotations
@@ -21,8 +37,13 @@ import sympy as sp
 from sympy.physics import mechanics as me
 
 from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.exact import RationalPoint
 
-__all__ = ["mechanics_equations", "compare_with_mechanics", "structural_checks"]
+__all__ = ["mechanics_equations", "compare_with_mechanics", "structural_checks", "mechanics_kinematics",
+           "compare_exactly", "EXACT_POINTS"]
+
+#: how many random rational points :func:`compare_exactly` evaluates at
+EXACT_POINTS = 3
 
 
 def mechanics_equations(eom: EquationsOfMotion):
@@ -131,3 +152,133 @@ def structural_checks(eom: EquationsOfMotion, samples: int = 20, seed: int = 1) 
     qv = sp.Matrix(qd)
     out["energy_identity"] = sp.expand((qv.T * (Mdot / 2 - Cmat) * qv)[0, 0]) == 0
     return out
+
+
+def _offsets(spec):
+    return [sp.nsimplify(j.offset_deg / 180, rational=True) * sp.pi for j in spec.joints]
+
+
+def mechanics_kinematics(eom: EquationsOfMotion) -> dict:
+    """The chain's kinematics by ``sympy.physics.mechanics``, in ground (N) components.
+
+    Each link ``i`` is a frame oriented about the ground's z axis by its
+    absolute angle ``sum_{k<=i} (theta_k + offset_k)`` (so a frame-to-ground
+    rotation is a single rotation, not a product of ``i`` of them); joint
+    points and masses are located along the frames' x axes and their
+    velocities found by ``v2pt_theory``, their accelerations by mechanics'
+    time derivative. Derivatives of the coordinates are then renamed to the
+    plain symbols of :class:`beetleleg_gen.derive.chain.Chain`: ``q' -> dtheta``,
+    ``q'' -> 0`` (the acceleration's velocity-product part, what enters
+    ``C``).
+
+    Returns
+    -------
+    dict
+        ``vel``: per mass, the (x, y) velocity of its kinetic point; ``acc``:
+        the (x, y) acceleration at zero joint accelerations; ``vel_potential``:
+        the (x, y) velocity of its potential point; ``omega``: per link, its
+        angular velocity about z.
+    """
+    spec, ch = eom.chain.spec, eom.chain
+    n = spec.n
+    q = me.dynamicsymbols(f"q1:{n + 1}")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    frames, joints, angle = [], [O], sp.Integer(0)
+    for i, off in enumerate(_offsets(spec)):
+        angle = angle + q[i] + off
+        F = N.orientnew(f"B{i + 1}", "Axis", (angle, N.z))
+        frames.append(F)
+        P = joints[-1].locatenew(f"J{i + 1}", ch.lengths[i] * F.x)
+        P.v2pt_theory(joints[-1], N, F)
+        joints.append(P)
+    t = me.dynamicsymbols._t
+    plain = {}
+    for i in range(n):
+        plain[q[i].diff(t, 2)] = sp.Integer(0)
+    rates = {q[i].diff(t): ch.qd[i] for i in range(n)}
+    coords = {q[i]: ch.q[i] for i in range(n)}
+
+    def flat(vec):
+        m = vec.to_matrix(N)
+        return tuple(sp.sympify(m[k]).xreplace(plain).xreplace(rates).xreplace(coords) for k in range(2))
+
+    out = {"vel": [], "acc": [], "vel_potential": [], "omega": []}
+    for k, m in enumerate(spec.masses):
+        base, frame = joints[m.link], frames[m.link]
+        Pk = base.locatenew(f"K{k + 1}", sp.nsimplify(m.at_kinetic, rational=True) * ch.lengths[m.link] * frame.x)
+        Pk.v2pt_theory(base, N, frame)
+        Vk = base.locatenew(f"V{k + 1}", sp.nsimplify(m.at_potential, rational=True) * ch.lengths[m.link] * frame.x)
+        Vk.v2pt_theory(base, N, frame)
+        out["vel"].append(flat(Pk.vel(N)))
+        out["acc"].append(flat(Pk.acc(N)))
+        out["vel_potential"].append(flat(Vk.vel(N)))
+    for F in frames:
+        out["omega"].append(sp.sympify(F.ang_vel_in(N).dot(N.z)).xreplace(rates))
+    return out
+
+
+def _kane_at(kin: dict, eom: EquationsOfMotion, point: RationalPoint):
+    """Kane's mass matrix and forcing of the mechanics kinematics at ``point`` (exact)."""
+    ch = eom.chain
+    n = ch.n
+    val = point.value
+    masses = [val(s) for s in ch.mass_symbols]
+    g = val(ch.g)
+    M = [[0] * n for _ in range(n)]
+    F = [0] * n
+    for k, m in enumerate(masses):
+        vr = [[val(sp.diff(c, ch.qd[r])) for c in kin["vel"][k]] for r in range(n)]
+        wr = [[val(sp.diff(c, ch.qd[r])) for c in kin["vel_potential"][k]] for r in range(n)]
+        a = [val(c) for c in kin["acc"][k]]
+        for r in range(n):
+            for s in range(n):
+                M[r][s] += m * (vr[r][0] * vr[s][0] + vr[r][1] * vr[s][1])
+            F[r] += -m * (vr[r][0] * a[0] + vr[r][1] * a[1]) - m * g * wr[r][1]
+    # joint i's torque acts on link i (+) and on link i-1 (-), about z
+    for i in range(n):
+        tau = val(eom.tau[i])
+        for r in range(n):
+            w = val(sp.diff(kin["omega"][i], ch.qd[r]))
+            if i > 0:
+                w -= val(sp.diff(kin["omega"][i - 1], ch.qd[r]))
+            F[r] += tau * w
+    return M, F
+
+
+def compare_exactly(eom: EquationsOfMotion, points: int = EXACT_POINTS, seed: int = 0) -> dict:
+    """Whether our ``M`` and ``tau - C - G`` equal Kane's from ``sympy.physics.mechanics``, exactly.
+
+    Both sides are evaluated in exact rational arithmetic at ``points`` random
+    points (:class:`beetleleg_gen.derive.exact.RationalPoint`, drawn from
+    ``random.Random(seed + k)``: deterministic): parameters, rates and torques
+    random positive rationals, joint angles where every sine and cosine is
+    rational. See the module docstring for why this is exact.
+
+    Returns
+    -------
+    dict
+        ``method``, ``points``, ``mass_matrix`` and ``forcing`` (True when
+        every entry agrees at every point) and ``difference`` (the first
+        differing entry, empty when none).
+    """
+    ch = eom.chain
+    n = ch.n
+    kin = mechanics_kinematics(eom)
+    symbols = list(ch.lengths) + list(ch.mass_symbols) + [ch.g] + list(ch.qd) + list(eom.tau)
+    ok = {"mass_matrix": True, "forcing": True}
+    difference = ""
+    forcing = eom.forcing()
+    for k in range(points):
+        pt = RationalPoint.random(ch.q, _offsets(ch.spec), symbols, seed=seed + k)
+        Mk, Fk = _kane_at(kin, eom, pt)
+        for r in range(n):
+            for s in range(n):
+                if ok["mass_matrix"] and pt.value(eom.M[r, s]) != Mk[r][s]:
+                    ok["mass_matrix"] = False
+                    difference = difference or f"M[{r}, {s}] at point {k}"
+            if ok["forcing"] and pt.value(forcing[r]) != Fk[r]:
+                ok["forcing"] = False
+                difference = difference or f"forcing[{r}] at point {k}"
+    return {"method": "kane-exact-rational", "points": points, **ok, "difference": difference}
