@@ -13,9 +13,8 @@ import argparse
 import sys
 import time
 
-from beetleleg_gen.derive.checks import check_mass_matrix
-from beetleleg_gen.derive.codegen import GENERATED_DIR, render_all, write_generated
-from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.codegen import GENERATED_DIR, write_generated
+from beetleleg_gen.derive.pipeline import render_all_checked
 from beetleleg_gen.derive.spec import SpecError, check_unique_modules, load_spec, model_paths
 
 
@@ -40,9 +39,7 @@ def main(argv=None) -> int:
         return _fail("give no spec files when writing generated/ (it holds every model); "
                      "use --check to test spec files")
     try:
-        for spec in specs:
-            check_mass_matrix(spec, EquationsOfMotion.from_spec(spec))
-        files = render_all(specs)
+        files, _ = render_all_checked(specs)
     except (SpecError, ValueError) as exc:
         return _fail(str(exc))
     if args.check:

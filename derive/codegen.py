@@ -40,6 +40,7 @@ __all__ = [
     "kernel_context",
     "render_model",
     "render_all",
+    "render_init",
     "write_generated",
 ]
 
@@ -212,10 +213,10 @@ def _angle_wrap(code: str) -> str:
     return f"math.atan2(math.sin({code}), math.cos({code}))"
 
 
-def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
-    """Everything the model template needs, derived from ``spec``."""
+def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: EquationsOfMotion | None = None) -> dict:
+    """Everything the model template needs, derived from ``spec`` (or from ``eom``, its equations, when given)."""
     config = config or CodegenConfig()
-    eom = EquationsOfMotion.from_spec(spec)
+    eom = eom if eom is not None else EquationsOfMotion.from_spec(spec)
     ch = eom.chain
     n = ch.n
     em = _Emitter(eom)
@@ -378,8 +379,10 @@ def _environment() -> jinja2.Environment:
     return env
 
 
-def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
+def render_model(spec: Spec, config: CodegenConfig | None = None, eom: EquationsOfMotion | None = None) -> str:
     """Source of the generated kernel module of ``spec`` (checked to be valid Python before it is returned).
+
+    ``eom``, the equations already derived from ``spec``, saves deriving them again.
 
     Raises
     ------
@@ -387,7 +390,7 @@ def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
         When the templates rendered something that does not parse -- a bug of the generator,
         never of the spec: nothing is written then.
     """
-    src = _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config))
+    src = _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config, eom))
     compile(src, f"generated/{spec.module_name}.py", "exec")
     return src
 
@@ -399,9 +402,14 @@ def render_all(specs=None, config: CodegenConfig | None = None) -> dict[str, str
     if len(set(names)) != len(names):
         raise ValueError(f"two specs share a model name: {sorted(names)}")
     files = {f"{s.module_name}.py": render_model(s, config) for s in specs}
-    files["__init__.py"] = _environment().get_template(INIT_TEMPLATE).render(
-        models=sorted((s.name, s.module_name, s.title, s.variant_of) for s in specs), template=INIT_TEMPLATE)
+    files["__init__.py"] = render_init(specs)
     return dict(sorted(files.items()))
+
+
+def render_init(specs) -> str:
+    """Source of generated/__init__.py, listing the models of ``specs``."""
+    return _environment().get_template(INIT_TEMPLATE).render(
+        models=sorted((s.name, s.module_name, s.title, s.variant_of) for s in specs), template=INIT_TEMPLATE)
 
 
 def write_generated(out_dir: Path = GENERATED_DIR, files: dict[str, str] | None = None) -> list[str]:

@@ -1,0 +1,251 @@
+"""One checked derivation: spec -> equations -> checks -> rendered module source.
+
+:func:`derive_checked` is the entry point for anything that turns a spec into a
+kernel module (``python -m beetleleg_gen.derive`` writing generated/, a cache of
+rendered modules for any spec path). It has no side effects: it reads nothing
+but the :class:`~beetleleg_gen.derive.spec.Spec` it is given, writes nothing
+that outlives the call, and returns the module's source text and a report of
+what was checked. Any failed check raises :class:`~beetleleg_gen.derive.spec.SpecError`
+with a one-line message naming the spec.
+
+The checks, run on every derivation:
+
+1. **Cross-check** (:func:`beetleleg_gen.derive.crosscheck.compare_exactly`):
+   ``M`` and ``tau - C - G`` equal Kane's equations formed from
+   ``sympy.physics.mechanics`` kinematics, in exact rational arithmetic at
+   :data:`~beetleleg_gen.derive.crosscheck.EXACT_POINTS` random points.
+2. **Mass matrix** (:func:`beetleleg_gen.derive.checks.check_mass_matrix`):
+   symmetric, positive definite and well conditioned at the initial poses the
+   spec implies and on a grid over the joint ranges; a singular one names the
+   links or masses at fault.
+3. **Energy** (:func:`energy_check`): the rendered module's own right-hand side
+   and energy (their plain-Python ``py_func``: nothing is compiled), integrated
+   by a fixed-step RK4 with every joint free and no torque, conserve ``K + P``
+   to :data:`ENERGY_TOLERANCE` of the largest kinetic energy reached.
+
+Examples
+--------
+>>> from beetleleg_gen.derive.spec import MODELS_DIR, load_spec
+>>> source, report = derive_checked(load_spec(MODELS_DIR / "two_link.toml"))
+>>> source.splitlines()[1]
+'GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.'
+>>> report.crosscheck["mass_matrix"], report.crosscheck["forcing"], report.energy["drift"] < ENERGY_TOLERANCE
+(True, True, True)
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from beetleleg_gen.derive.checks import check_mass_matrix, mass_matrix_samples
+from beetleleg_gen.derive.codegen import CodegenConfig, render_init, render_model
+from beetleleg_gen.derive.crosscheck import compare_exactly
+from beetleleg_gen.derive.equations import EquationsOfMotion
+from beetleleg_gen.derive.spec import Spec, SpecError
+
+__all__ = ["DerivationReport", "derive_checked", "render_all_checked", "energy_check", "load_source", "ENERGY_TOLERANCE",
+           "ENERGY_STEPS", "ENERGY_PERIODS"]
+
+#: largest energy change allowed, as a fraction of the largest kinetic energy the run reaches
+ENERGY_TOLERANCE = 1e-6
+#: RK4 steps of the energy run (doubled, up to 8 times as many, while the drift is too large)
+ENERGY_STEPS = 200
+#: length of the energy run, in units of the chain's pendulum time sqrt(reach / g)
+ENERGY_PERIODS = 0.5
+
+
+@dataclass
+class DerivationReport:
+    """What :func:`derive_checked` checked, and how long each stage took.
+
+    Attributes
+    ----------
+    model : str
+    n : int
+        Number of joints.
+    crosscheck : dict
+        :func:`~beetleleg_gen.derive.crosscheck.compare_exactly`'s result.
+    mass_matrix_points : int
+        How many poses the mass-matrix check evaluated.
+    energy : dict
+        :func:`energy_check`'s result.
+    seconds : dict
+        ``derive``, ``check`` (cross-check and mass matrix), ``render``, ``energy``.
+    """
+
+    model: str
+    n: int
+    crosscheck: dict = field(default_factory=dict)
+    mass_matrix_points: int = 0
+    energy: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+
+
+def load_source(source: str, name: str = "_checked_model"):
+    """Import a rendered module from its source without compiling any kernel.
+
+    The source is written to a temporary folder (removed on return) because
+    numba's ``cache=True`` needs a file behind each function; nothing is
+    compiled and the module is not added to ``sys.modules``.
+    """
+    with tempfile.TemporaryDirectory(prefix="beetleleg-derive-") as tmp:
+        path = Path(tmp) / f"{name}.py"
+        path.write_text(source, encoding="utf-8")
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    return module
+
+
+def _start_pose(spec: Spec) -> np.ndarray:
+    """A generic starting pose: 0.37 of the way through each joint's limits (0.6 rad without limits)."""
+    q = []
+    for j in spec.joints:
+        if j.limits_deg is None:
+            q.append(0.6)
+        else:
+            lo, hi = (math.radians(a) for a in j.limits_deg)
+            q.append(lo + 0.37 * (hi - lo))
+    return np.array(q)
+
+
+def energy_check(spec: Spec, source: str, q0=None) -> dict:
+    """Energy conservation of the rendered module's free, unforced right-hand side.
+
+    Starting at rest at ``q0`` (default: a generic pose within the limits), the
+    module's ``_deriv_free`` (every joint free, no torque, no friction) is
+    integrated by classical RK4 for :data:`ENERGY_PERIODS` times
+    ``sqrt(reach / g)`` in :data:`ENERGY_STEPS` steps; ``K + P`` from the
+    module's ``energy`` must stay within :data:`ENERGY_TOLERANCE` times the
+    largest kinetic energy reached. RK4's own drift falls as ``h^4`` (about
+    1e-9 here for the thesis models), so the step is halved (at most three
+    times) while the drift is above the tolerance; a wrong velocity or
+    gravity term changes the energy by a fraction of order one, which no
+    step removes.
+
+    Returns
+    -------
+    dict
+        ``drift`` (largest ``|E - E0|`` over the largest ``K``), ``steps``,
+        ``duration_s``, ``kinetic_max_erg``.
+
+    Raises
+    ------
+    SpecError
+        When the drift stays above the tolerance or the state stops being finite.
+    """
+    mod = load_source(source)
+    deriv, energy, mass = mod._deriv_free.py_func, mod.energy.py_func, mod.mass_matrix.py_func
+    p = np.asarray(mod.DEFAULT_PARAMS, dtype=float)
+    P = tuple(float(x) for x in p)
+    n = spec.n
+    T = (0.0,) * n
+    q0 = _start_pose(spec) if q0 is None else np.asarray(q0, dtype=float)
+    reach = sum(lk.length_mm for lk in spec.links) / 10.0
+    duration = ENERGY_PERIODS * math.sqrt(reach / spec.gravity_cm_s2)
+
+    def f(y):
+        return np.array(deriv(*y, P, T)[0])
+
+    result = {}
+    steps = ENERGY_STEPS
+    for _ in range(4):
+        h = duration / steps
+        y = np.concatenate([q0, np.zeros(n)])
+        e0 = energy(y, p)
+        kmax, dmax = 0.0, 0.0
+        for _ in range(steps):
+            k1 = f(y)
+            k2 = f(y + 0.5 * h * k1)
+            k3 = f(y + 0.5 * h * k2)
+            k4 = f(y + h * k3)
+            y = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.isfinite(y).all():
+                raise SpecError(f"{spec.path}: energy check: the free, unforced motion stopped being finite "
+                                f"within {duration * 1e3:.3g} ms: check lengths and masses")
+            qd = y[n:]
+            kmax = max(kmax, 0.5 * float(qd @ mass(y[:n], p) @ qd))
+            dmax = max(dmax, abs(energy(y, p) - e0))
+        drift = dmax / kmax if kmax > 0 else 0.0
+        result = {"drift": float(drift), "steps": steps, "duration_s": duration, "kinetic_max_erg": kmax}
+        if drift <= ENERGY_TOLERANCE:
+            return result
+        steps *= 2
+    raise SpecError(f"{spec.path}: energy check: K + P of the free, unforced motion changed by {drift:.3g} of "
+                    f"the largest kinetic energy (allowed {ENERGY_TOLERANCE:g}, {steps // 2} RK4 steps over "
+                    f"{duration * 1e3:.3g} ms): the derived equations are not conservative")
+
+
+def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str, DerivationReport]:
+    """Derive, check and render ``spec``'s kernel module.
+
+    Parameters
+    ----------
+    spec : Spec
+        A validated spec (:func:`~beetleleg_gen.derive.spec.load_spec`).
+    config : CodegenConfig, optional
+        Backend options for :func:`~beetleleg_gen.derive.codegen.render_model`.
+
+    Returns
+    -------
+    source : str
+        The generated module's source, exactly what ``render_model`` returns.
+    report : DerivationReport
+        What was checked (see the module docstring) and the seconds per stage.
+
+    Raises
+    ------
+    SpecError
+        One line, naming the spec, when a check fails: the cross-check (the
+        derivation disagrees with sympy.physics.mechanics), the mass matrix
+        (singular or ill-conditioned where the leg may run) or the energy run.
+    """
+    report = DerivationReport(spec.name, spec.n)
+    t0 = time.perf_counter()
+    eom = EquationsOfMotion.from_spec(spec)
+    t1 = time.perf_counter()
+    cross = compare_exactly(eom)
+    report.crosscheck = cross
+    if not (cross["mass_matrix"] and cross["forcing"]):
+        raise SpecError(f"{spec.path}: the derived equations differ from sympy.physics.mechanics "
+                        f"({cross['difference']}): the derivation is wrong, not the spec")
+    check_mass_matrix(spec, eom)
+    report.mass_matrix_points = len(mass_matrix_samples(spec, eom)[0])
+    t2 = time.perf_counter()
+    source = render_model(spec, config, eom)
+    t3 = time.perf_counter()
+    report.energy = energy_check(spec, source)
+    t4 = time.perf_counter()
+    report.seconds = {"derive": t1 - t0, "check": t2 - t1, "render": t3 - t2, "energy": t4 - t3}
+    return source, report
+
+
+def render_all_checked(specs) -> tuple[dict[str, str], list[DerivationReport]]:
+    """:func:`derive_checked` for every spec, plus the package ``__init__.py``.
+
+    Returns ``({file name: source}, reports)``: what ``python -m
+    beetleleg_gen.derive`` writes into generated/ (the same files as
+    :func:`beetleleg_gen.derive.codegen.render_all`, every one checked).
+
+    Raises
+    ------
+    SpecError
+        As :func:`derive_checked`, or when two specs share a model name.
+    """
+    specs = list(specs)
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise SpecError(f"two specs share a model name: {sorted(names)}")
+    files, reports = {}, []
+    for s in specs:
+        files[f"{s.module_name}.py"], report = derive_checked(s)
+        reports.append(report)
+    files["__init__.py"] = render_init(specs)
+    return dict(sorted(files.items())), reports
