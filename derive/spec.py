@@ -30,6 +30,14 @@ identifier or a key, so each follows a stated pattern (at most
   (:data:`KERNEL_LOCAL_NAMES`: ``q``, ``p``, ``M``, ``l1``, ``m2``, ``x0``,
   ``s12`` ...), a Python builtin, or another coordinate.
 
+Stops
+-----
+A run stops when a joint leaves its ``limits_deg``, when the body point reaches
+``[body] min_height_mm``, or when a friction joint slips; each is optional. A
+joint without ``limits_deg`` never stops a run, and a spec without
+``min_height_mm`` has no ground (``Spec.min_height_mm`` is ``-inf``): a chain
+with neither, such as a pendulum, runs until its time is up.
+
 Parameter names (``l1_cm``, ``m2_g``, ``g_cm_s2``) are made by the derivation,
 not read from the spec. Free text (``title``, ``source``, ``variant_note``) may
 be any printable text on one line: no newlines, tabs or other control
@@ -51,6 +59,7 @@ Examples
 from __future__ import annotations
 
 import builtins
+import difflib
 import hashlib
 import keyword
 import math
@@ -258,7 +267,8 @@ class Spec:
     ``variant_of`` names the model this one is a documented variant of (for
     example the mass placement the thesis's printed coefficients imply);
     variants are generated like any model but are not part of the default
-    model list.
+    model list. ``min_height_mm`` is ``-inf`` when the spec gives no ground
+    (no body-height stop).
     """
 
     name: str
@@ -312,15 +322,22 @@ def _fail(where: str, msg: str) -> SpecError:
     return SpecError(f"{where}: {msg}")
 
 
+def _did_you_mean(name: str, allowed) -> str:
+    """`` (did you mean 'length_mm'?)`` for a near miss among ``allowed`` (difflib), else empty."""
+    close = difflib.get_close_matches(name, sorted(allowed), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
     if not isinstance(table, dict):
         raise _fail(where, f"expected a table, got {type(table).__name__}")
     unknown = sorted(set(table) - allowed)
     if unknown:
-        raise _fail(where, f"unknown field {unknown[0]!r}; allowed: {', '.join(sorted(allowed))}")
+        raise _fail(where, f"unknown field {unknown[0]!r}{_did_you_mean(unknown[0], allowed - set(table))}; "
+                           f"allowed: {', '.join(sorted(allowed))}")
     missing = sorted(required - set(table))
     if missing:
-        raise _fail(where, f"missing field {missing[0]!r}")
+        raise _fail(where, f"missing field {missing[0]!r}; required: {', '.join(sorted(required))}")
     return table
 
 
@@ -416,9 +433,13 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise _fail(path, f"not valid TOML ({exc})") from None
+    if not doc:
+        raise _fail(path, "the spec is empty: it needs the tables [model], [[joint]], [[link]], [[mass]], "
+                          "[body] and [initial] (see derive/models/two_link.toml)")
     unknown = sorted(set(doc) - _TOP_KEYS)
     if unknown:
-        raise _fail(path, f"unknown table {unknown[0]!r}; allowed: {', '.join(sorted(_TOP_KEYS))}")
+        raise _fail(path, f"unknown table {unknown[0]!r}{_did_you_mean(unknown[0], _TOP_KEYS - set(doc))}; "
+                          f"allowed: {', '.join(sorted(_TOP_KEYS))}")
     for key in ("body", "initial", "model"):
         if key not in doc:
             raise _fail(path, f"missing table [{key}]")
@@ -498,9 +519,10 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     _unique(path, "mass name", [m.name for m in masses])
     mass_index = {m.name: i for i, m in enumerate(masses)}
 
-    body = _check_keys(f"{path}: [body]", doc["body"], _BODY_KEYS, _BODY_KEYS)
+    body = _check_keys(f"{path}: [body]", doc["body"], _BODY_KEYS, {"point"})
     if _string(f"{path}: [body]", "point", body["point"]) not in mass_index:
-        raise _fail(f"{path}: [body]", f"point = {body['point']!r} is not a mass of this spec")
+        raise _fail(f"{path}: [body]", f"point = {body['point']!r} is not a mass of this spec; "
+                                       f"masses: {', '.join(mass_index)}")
     body_mass = mass_index[body["point"]]
     bm = masses[body_mass]
     if bm.link != len(links) - 1 or bm.at_kinetic != 1.0 or bm.at_potential != 1.0:
@@ -532,7 +554,8 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
         links=tuple(links),
         masses=tuple(masses),
         body_mass=body_mass,
-        min_height_mm=_number(f"{path}: [body]", "min_height_mm", body["min_height_mm"]),
+        min_height_mm=(_number(f"{path}: [body]", "min_height_mm", body["min_height_mm"])
+                       if "min_height_mm" in body else -math.inf),
         knee=init["knee"],
         aligned_links=aligned_idx,
         variant_of=_model_name(where, "variant_of", model["variant_of"]) if "variant_of" in model else None,
