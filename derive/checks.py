@@ -17,8 +17,9 @@ M(q) is evaluated numerically with the spec's own parameters (cgs) at
   spanning each joint's limits (both ends included: a run evaluates its
   equations at the limit where it stops) or a full turn when it has none.
 
-At each of them M must be symmetric and positive definite with a condition
-number (largest over smallest eigenvalue) below :data:`MAX_CONDITION`.
+M must be symmetric (exactly: entry by entry, symbolically), and at each of
+them positive definite with a condition number (largest over smallest
+eigenvalue) below :data:`MAX_CONDITION`.
 
 Examples
 --------
@@ -51,6 +52,8 @@ __all__ = ["MAX_CONDITION", "GRID_POINTS", "LIGHT_FRACTION", "check_mass_matrix"
 MAX_CONDITION = 1e12
 #: how many joint-angle grid points at most (spread evenly over the joints)
 GRID_POINTS = 4096
+#: seed of the grid's random choice of points for a long chain (deterministic)
+GRID_SEED = 12
 #: body positions per axis (hip distance, direction) of the initial-pose sample
 POSE_GRID = 9
 #: a link whose mass is below this fraction of the leg's total carries "almost no mass"
@@ -66,13 +69,24 @@ def _limits(spec: Spec) -> list[tuple[float, float]]:
 
 
 def _grid(spec: Spec) -> np.ndarray:
-    """Joint angles on an even grid within the limits, ``(points, n)``."""
+    """Joint angles on an even grid within the limits, ``(points, n)``.
+
+    ``k`` points per joint, ``k^n`` about :data:`GRID_POINTS` but at least 3 per
+    joint; when ``3^n`` exceeds ``2 GRID_POINTS`` (9 joints or more) a
+    deterministic random choice of ``2 GRID_POINTS`` of its points (every corner
+    of the joint ranges stays possible, ends included).
+    """
     n = spec.n
     k = max(3, int(round(GRID_POINTS ** (1.0 / n))))
     axes = []
     for j, (lo, hi) in zip(spec.joints, _limits(spec)):
         axes.append(np.linspace(lo, hi, k) if j.limits_deg is not None
                     else np.linspace(lo, hi, k, endpoint=False))
+    if k ** n > 2 * GRID_POINTS:
+        rng = np.random.default_rng(GRID_SEED)
+        idx = rng.integers(0, k, size=(2 * GRID_POINTS, n))
+        idx[0], idx[1] = 0, k - 1                 # both ends of every range
+        return np.stack([axes[i][idx[:, i]] for i in range(n)], axis=-1)
     return np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=-1)
 
 
@@ -88,9 +102,11 @@ def _initial_poses(spec: Spec, eom: EquationsOfMotion, values: dict) -> np.ndarr
     x, y = ((D + extra) * np.cos(B)).ravel(), ((D + extra) * np.sin(B)).ravel()
     above = y > spec.min_height_mm / 10.0
     x, y = x[above], y[above]
-    f = sp.lambdify((pose.x, pose.y), [sp.sympify(a).subs(values) for a in pose.angles], "numpy")
+    symbols = list(values)
+    f = sp.lambdify([pose.x, pose.y] + symbols, [sp.sympify(a) for a in pose.angles], "numpy")
     with np.errstate(invalid="ignore"):
-        raw = np.stack([np.broadcast_to(np.asarray(a, dtype=float), x.shape) for a in f(x, y)], axis=-1)
+        raw = np.stack([np.broadcast_to(np.asarray(a, dtype=float), x.shape)
+                        for a in f(x, y, *(values[s] for s in symbols))], axis=-1)
     q = np.arctan2(np.sin(raw), np.cos(raw))  # wrapped to (-pi, pi] as the kernel's initial_angles
     ok = np.isfinite(q).all(axis=1)
     for i, (lo, hi) in enumerate(_limits(spec)):
@@ -107,16 +123,22 @@ def mass_matrix_samples(spec: Spec, eom: EquationsOfMotion) -> tuple[np.ndarray,
     q : numpy.ndarray
         ``(points, n)`` joint angles, rad: the initial poses first, then the grid.
     M : numpy.ndarray
-        ``(points, n, n)`` mass matrices, g*cm^2, with the spec's parameters.
+        ``(points, n, n)`` mass matrices, g*cm^2, with the spec's parameters (the
+        upper triangle evaluated, mirrored: :func:`check_mass_matrix` checks the
+        symmetry symbolically).
     """
     n = spec.n
     values = eom.chain.param_values()
     q = np.concatenate([_initial_poses(spec, eom, values), _grid(spec)])
-    entries = [sp.sympify(eom.M[i, j]).subs(values) for i in range(n) for j in range(n)]
-    f = sp.lambdify(eom.chain.q, entries, "numpy")
-    cols = f(*q.T)
-    M = np.stack([np.broadcast_to(np.asarray(c, dtype=float), (len(q),)) for c in cols], axis=-1)
-    return q, M.reshape(len(q), n, n)
+    # the parameters are arguments, not substituted: substituting into a long chain's M takes minutes
+    symbols = list(values)
+    upper = [(i, j) for i in range(n) for j in range(i, n)]
+    f = sp.lambdify(list(eom.chain.q) + symbols, [sp.sympify(eom.M[i, j]) for i, j in upper], "numpy")
+    cols = f(*q.T, *(values[s] for s in symbols))
+    M = np.empty((len(q), n, n))
+    for (i, j), c in zip(upper, cols):
+        M[:, i, j] = M[:, j, i] = np.broadcast_to(np.asarray(c, dtype=float), (len(q),))
+    return q, M
 
 
 def _pose_text(spec: Spec, q: np.ndarray) -> str:
@@ -166,7 +188,7 @@ def _diagnosis(spec: Spec, v: np.ndarray) -> str:
             "move a mass off a joint (at > 0), give a link a mass, or limit the joints away from this pose")
 
 
-def check_mass_matrix(spec: Spec, eom: EquationsOfMotion) -> None:
+def check_mass_matrix(spec: Spec, eom: EquationsOfMotion, samples=None) -> None:
     """Refuse a model whose mass matrix is singular or ill-conditioned somewhere it may run.
 
     Parameters
@@ -174,6 +196,8 @@ def check_mass_matrix(spec: Spec, eom: EquationsOfMotion) -> None:
     spec : Spec
     eom : EquationsOfMotion
         The equations derived from ``spec``.
+    samples : tuple of numpy.ndarray, optional
+        ``(q, M)`` from :func:`mass_matrix_samples`, when already computed.
 
     Raises
     ------
@@ -181,17 +205,17 @@ def check_mass_matrix(spec: Spec, eom: EquationsOfMotion) -> None:
         One line naming the spec, the pose, the condition number and the links,
         masses or joints at fault.
     """
-    q, M = mass_matrix_samples(spec, eom)
     where = f"{spec.path}: mass matrix M(q)"
+    Ms = eom.M
+    for i in range(spec.n):
+        for j in range(i + 1, spec.n):
+            if Ms[i, j] != Ms[j, i] and sp.expand(Ms[i, j] - Ms[j, i]) != 0:
+                raise SpecError(f"{where} is not symmetric (M[{i}, {j}] != M[{j}, {i}]): "
+                                "the derivation is wrong, not the spec")
+    q, M = mass_matrix_samples(spec, eom) if samples is None else samples
     if not np.isfinite(M).all():
         k = int(np.argwhere(~np.isfinite(M).reshape(len(q), -1).all(axis=1))[0, 0])
         raise SpecError(f"{where} is not finite at {_pose_text(spec, q[k])}: check lengths and masses")
-    asym = np.abs(M - M.transpose(0, 2, 1)).max(axis=(1, 2))
-    scale = np.abs(M).max(axis=(1, 2))
-    if (asym > 1e-12 * scale).any():
-        k = int(np.argmax(asym / scale))
-        raise SpecError(f"{where} is not symmetric at {_pose_text(spec, q[k])} (|M - M^T| = {asym[k]:.3g}): "
-                        "the derivation is wrong, not the spec")
     lam = np.linalg.eigvalsh(M)
     lo, hi = lam[:, 0], lam[:, -1]
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -188,7 +188,14 @@ class _Emitter:
         return lines, _ops_text(ops)
 
     def solve(self, size: int, matrix_names, rhs_names, out_names):
-        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals."""
+        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals.
+
+        Up to :data:`SYMBOLIC_SOLVE_MAX` unknowns (the thesis's models) the solution is sympy's
+        ``LUsolve`` in closed form, shared by CSE; beyond, :meth:`solve_by_elimination`
+        (a closed form grows exponentially with the size, and CSE over it took minutes at 8 links).
+        """
+        if size > SYMBOLIC_SOLVE_MAX:
+            return self.solve_by_elimination(size, matrix_names, rhs_names, out_names)
         A = sp.Matrix(size, size, lambda i, j: sp.Symbol(matrix_names[min(i, j)][max(i, j)]))
         b = sp.Matrix([sp.Symbol(nm) for nm in rhs_names])
         x = A.LUsolve(b)
@@ -197,6 +204,45 @@ class _Emitter:
         lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, reduced)]
         ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
         return lines, _ops_text(ops)
+
+
+    def solve_by_elimination(self, size: int, matrix_names, rhs_names, out_names):
+        """Straight-line Gaussian elimination (no pivoting: the matrix is positive definite) of ``A x = b``.
+
+        Works on the upper triangle of the symmetric ``A``: for each pivot ``k``,
+        ``f = 1/A_kk``, ``A_ij -= A_ki A_kj f`` and ``b_i -= A_ki b_k f`` (``i, j > k``),
+        then back substitution; every intermediate is a named local ``z<n>``.
+        O(size^3) lines.
+        """
+        A = [[sp.Symbol(matrix_names[min(i, j)][max(i, j)]) for j in range(size)] for i in range(size)]
+        b = [sp.Symbol(nm) for nm in rhs_names]
+        names = sp.numbered_symbols("z")
+        lines, exprs = [], []
+
+        def emit(expr):
+            z = next(names)
+            lines.append(f"{z.name} = {self.printer.doprint(expr)}")
+            exprs.append(expr)
+            return z
+
+        inv = [None] * size
+        for k in range(size):
+            inv[k] = emit(1 / A[k][k])
+            for i in range(k + 1, size):
+                f = emit(A[k][i] * inv[k])
+                for j in range(i, size):
+                    A[i][j] = emit(A[i][j] - f * A[k][j])
+                b[i] = emit(b[i] - f * b[k])
+        x = [None] * size
+        for i in reversed(range(size)):
+            rest = sum((A[i][j] * x[j] for j in range(i + 1, size)), sp.Integer(0))
+            x[i] = emit((b[i] - rest) * inv[i])
+        lines += [f"{nm} = {xi.name}" for nm, xi in zip(out_names, x)]
+        return lines, _ops_text(sp.count_ops(exprs, visual=True))
+
+
+#: the largest linear system solved in closed form (sympy LUsolve + CSE); larger ones by elimination
+SYMBOLIC_SOLVE_MAX = 3
 
 
 def _ops_text(visual) -> str:

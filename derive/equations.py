@@ -88,14 +88,13 @@ class EquationsOfMotion:
     Attributes
     ----------
     M : sympy.Matrix
-        Mass matrix, ``d^2 K / d qdot_i d qdot_j`` (g*cm^2).
+        Mass matrix, ``d^2 K / d qdot_i d qdot_j`` (g*cm^2), built in closed form
+        (:meth:`_mass_matrix`) rather than by differentiating ``K``.
     C : sympy.Matrix
-        Velocity-product terms, ``sum_k d(dK/dqdot_i)/dq_k qdot_k - dK/dq_i`` (dyne*cm).
+        Velocity-product terms, ``sum_k d(dK/dqdot_i)/dq_k qdot_k - dK/dq_i`` (dyne*cm),
+        formed from ``M``'s Christoffel symbols (the same polynomial, expanded).
     G : sympy.Matrix
         Gravity terms, ``dP/dq_i`` (dyne*cm).
-    velocity_coefficients : list of dict
-        ``velocity_coefficients[i][(j, k)]`` (``j <= k``) is the coefficient of
-        ``qdot_j qdot_k`` in ``C_i`` (zero entries omitted).
     tau : list of sympy.Symbol
         Applied torques ``T_i``.
     energy : sympy.Expr
@@ -110,14 +109,12 @@ class EquationsOfMotion:
         n = chain.n
         K, P = chain.K, chain.P
         self.tau = [sp.Symbol(f"T{i + 1}", real=True) for i in range(n)]
-        self.M = sp.Matrix(n, n, lambda i, j: sp.expand(sp.diff(K, qd[i], qd[j])))
-        momenta = [sp.diff(K, qdi) for qdi in qd]
+        self.M = self._mass_matrix()
+        self._D = self._christoffel_sums()
         self.C = sp.Matrix([
-            sp.expand(sum((sp.diff(momenta[i], q[k]) * qd[k] for k in range(n)), sp.Integer(0))
-                      - sp.diff(K, q[i]))
+            sp.Add(*[t * qd[j] * qd[k] for (j, k), d in self._D[i].items() for t in sp.Add.make_args(d)])
             for i in range(n)])
         self.G = sp.Matrix([sp.expand(sp.diff(P, qi)) for qi in q])
-        self.velocity_coefficients = [self._coefficients(self.C[i]) for i in range(n)]
         self.energy = K + P
         self.initial_pose = InitialPose(chain)
 
@@ -129,18 +126,84 @@ class EquationsOfMotion:
         """Derive the equations of motion of ``spec``'s chain."""
         return cls(Chain(spec))
 
-    def _coefficients(self, expr: sp.Expr) -> dict:
-        qd = self.chain.qd
-        out = {}
-        for j in range(len(qd)):
-            for k in range(j, len(qd)):
-                c = sp.diff(expr, qd[j], qd[k])
-                if j == k:
-                    c = c / 2
-                c = sp.expand(c)
-                if c != 0:
-                    out[(j, k)] = c
+    def _mass_terms(self):
+        """Per mass: ``(m, [(a, c_a l_a)])``, the links ``a`` up to its own and its lever on each."""
+        ch = self.chain
+        out = []
+        for k, m in enumerate(ch.spec.masses):
+            coeff = [sp.Integer(1)] * m.link + [sp.nsimplify(m.at_kinetic, rational=True)]
+            out.append((ch.mass_symbols[k], [coeff[a] * ch.lengths[a] for a in range(m.link + 1)]))
         return out
+
+    def _mass_matrix(self) -> sp.Matrix:
+        """``M = sum_masses m J^T J`` in closed form, as a sum of monomials.
+
+        A point ``sum_a c_a l_a e(phi_a)`` on link ``L`` (``c_a = 1`` before it,
+        ``c_L = at``) moves with joint ``i`` along ``sum_{a>=i} c_a l_a e_perp(phi_a)``,
+        so ``M_ij = sum_m m sum_{a>=i, b>=j} c_a c_b l_a l_b cos(phi_a - phi_b)``:
+        exactly ``d^2 K / d qdot_i d qdot_j`` of :attr:`Chain.K` (the same
+        expanded expression, which the tests check), built without
+        differentiating or expanding a large expression.
+        """
+        ch = self.chain
+        n = ch.n
+        cos = {}
+        for a in range(n):
+            for b in range(a, n):
+                cos[(a, b)] = cos[(b, a)] = sp.cos(ch.phi[a] - ch.phi[b])
+        masses = self._mass_terms()
+        entries = {}
+        for i in range(n):
+            for j in range(i, n):
+                terms = [m * lever[a] * lever[b] * cos[(a, b)]
+                         for m, lever in masses for a in range(i, len(lever)) for b in range(j, len(lever))]
+                entries[(i, j)] = sp.Add(*terms)
+        return sp.Matrix(n, n, lambda i, j: entries[(min(i, j), max(i, j))])
+
+    def _christoffel_sums(self) -> list[dict]:
+        """``D[i][(j, k)]``, ``j <= k``: the coefficient of ``qdot_j qdot_k`` in ``C_i``.
+
+        ``C_i = sum_jk Gamma_ijk qdot_j qdot_k`` with ``Gamma_ijk = (dM_ij/dq_k +
+        dM_ik/dq_j - dM_jk/dq_i) / 2``; the coefficient of ``qdot_j qdot_k`` is
+        ``Gamma_ijj`` on the diagonal and ``Gamma_ijk + Gamma_ikj`` off it. The
+        derivatives are taken term by term in closed form:
+        ``d cos(phi_a - phi_b)/dq_k = -sin(phi_a - phi_b) ([k <= a] - [k <= b])``.
+        Zero entries are omitted.
+        """
+        ch = self.chain
+        n = ch.n
+        sin = {}
+        for a in range(n):
+            for b in range(n):
+                sin[(a, b)] = sp.sin(ch.phi[a] - ch.phi[b])
+        masses = self._mass_terms()
+
+        def dM(i, j, k):
+            """Terms of dM_ij/dq_k."""
+            return [-m * lever[a] * lever[b] * sin[(a, b)] * ((k <= a) - (k <= b))
+                    for m, lever in masses for a in range(i, len(lever)) for b in range(j, len(lever))
+                    if (k <= a) != (k <= b)]
+
+        half = sp.Rational(1, 2)
+        out = []
+        for i in range(n):
+            row = {}
+            for j in range(n):
+                for k in range(j, n):
+                    if j == k:
+                        terms = dM(i, j, j) + [-half * t for t in dM(j, j, i)]
+                    else:
+                        terms = dM(i, j, k) + dM(i, k, j) + [-t for t in dM(j, k, i)]
+                    c = sp.Add(*terms)
+                    if c != 0:
+                        row[(j, k)] = c
+            out.append(row)
+        return out
+
+    @property
+    def velocity_coefficients(self) -> list[dict]:
+        """``velocity_coefficients[i][(j, k)]`` (``j <= k``): the coefficient of ``qdot_j qdot_k`` in ``C_i``."""
+        return [dict(row) for row in self._D]
 
     # -- derived systems ----------------------------------------------------
     def lagrange_residual(self) -> sp.Matrix:

@@ -216,8 +216,9 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
     if not (cross["mass_matrix"] and cross["forcing"]):
         raise SpecError(f"{spec.path}: the derived equations differ from sympy.physics.mechanics "
                         f"({cross['difference']}): the derivation is wrong, not the spec")
-    check_mass_matrix(spec, eom)
-    report.mass_matrix_points = len(mass_matrix_samples(spec, eom)[0])
+    samples = mass_matrix_samples(spec, eom)
+    check_mass_matrix(spec, eom, samples)
+    report.mass_matrix_points = len(samples[0])
     t2 = time.perf_counter()
     source = render_model(spec, config, eom)
     t3 = time.perf_counter()

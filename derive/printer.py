@@ -113,7 +113,14 @@ class TrigBasis:
                 return self.rewrite(expanded)
             return inner
 
-        return expr.replace(sp.sin, repl(sp.sin)).replace(sp.cos, repl(sp.cos))
+        # one substitution of every trig atom (xreplace) rather than two tree walks (replace):
+        # the same result, and much faster on a long chain's expressions
+        expr = sp.sympify(expr)
+        atoms = expr.atoms(sp.sin, sp.cos)
+        if any(a.args[0].has(sp.sin, sp.cos) for a in atoms):
+            return expr.replace(sp.sin, repl(sp.sin)).replace(sp.cos, repl(sp.cos))
+        mapping = {a: repl(type(a))(a.args[0]) for a in atoms}
+        return expr.xreplace(mapping)
 
     def _needed(self, used) -> list[tuple[str, int, int]]:
         """All basis entries needed to compute ``used``, in evaluation order.
