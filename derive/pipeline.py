@@ -21,7 +21,8 @@ The checks, run on every derivation:
 3. **Energy** (:func:`energy_check`): the rendered module's own right-hand side
    and energy (their plain-Python ``py_func``: nothing is compiled), integrated
    by a fixed-step RK4 with every joint free and no torque, conserve ``K + P``
-   to :data:`ENERGY_TOLERANCE` of the largest kinetic energy reached.
+   to :data:`ENERGY_TOLERANCE` of the largest kinetic energy reached (or the
+   change falls at RK4's order as the step is halved).
 
 Examples
 --------
@@ -55,10 +56,10 @@ __all__ = ["DerivationReport", "derive_checked", "render_all_checked", "energy_c
 
 #: largest energy change allowed, as a fraction of the largest kinetic energy the run reaches
 ENERGY_TOLERANCE = 1e-6
-#: RK4 steps of the energy run (doubled, up to 8 times as many, while the drift is too large)
+#: RK4 steps of the energy run (doubled, up to 16 times as many, while the drift is too large)
 ENERGY_STEPS = 200
 #: length of the energy run, in units of the chain's pendulum time sqrt(reach / g)
-ENERGY_PERIODS = 0.5
+ENERGY_PERIODS = 0.2
 
 
 @dataclass
@@ -119,27 +120,33 @@ def _start_pose(spec: Spec) -> np.ndarray:
 def energy_check(spec: Spec, source: str, q0=None) -> dict:
     """Energy conservation of the rendered module's free, unforced right-hand side.
 
-    Starting at rest at ``q0`` (default: a generic pose within the limits), the
-    module's ``_deriv_free`` (every joint free, no torque, no friction) is
-    integrated by classical RK4 for :data:`ENERGY_PERIODS` times
-    ``sqrt(reach / g)`` in :data:`ENERGY_STEPS` steps; ``K + P`` from the
-    module's ``energy`` must stay within :data:`ENERGY_TOLERANCE` times the
-    largest kinetic energy reached. RK4's own drift falls as ``h^4`` (about
-    1e-9 here for the thesis models), so the step is halved (at most three
-    times) while the drift is above the tolerance; a wrong velocity or
-    gravity term changes the energy by a fraction of order one, which no
-    step removes.
+    Starting at ``q0`` (default: a generic pose within the limits) with joint
+    rates of ``0.3`` rad per pendulum time ``sqrt(reach / g)`` (alternating in
+    sign, so the velocity terms matter from the first step), the module's
+    ``_deriv_free`` (every joint free, no torque, no friction) is integrated by
+    classical RK4 for :data:`ENERGY_PERIODS` pendulum times in
+    :data:`ENERGY_STEPS` steps, and ``K + P`` from the module's ``energy``
+    compared with its start.
+
+    The equations pass when the largest change, as a fraction of the largest
+    kinetic energy reached, is within :data:`ENERGY_TOLERANCE`, or when it falls
+    at RK4's order as the step is halved (by 8 or more, twice in a row: the
+    exact motion conserves energy and what is left is the integrator's). The
+    step is halved at most four times. A wrong velocity or gravity term
+    changes the energy by an amount that does not shrink with the step.
 
     Returns
     -------
     dict
-        ``drift`` (largest ``|E - E0|`` over the largest ``K``), ``steps``,
-        ``duration_s``, ``kinetic_max_erg``.
+        ``drift`` (largest ``|E - E0|`` over the largest ``K``, at the finest
+        step run), ``steps``, ``duration_s``, ``kinetic_max_erg``, ``drifts``
+        (one per step tried).
 
     Raises
     ------
     SpecError
-        When the drift stays above the tolerance or the state stops being finite.
+        When the drift neither meets the tolerance nor converges, or the motion
+        stops being finite.
     """
     mod = load_source(source)
     deriv, energy, mass = mod._deriv_free.py_func, mod.energy.py_func, mod.mass_matrix.py_func
@@ -149,38 +156,48 @@ def energy_check(spec: Spec, source: str, q0=None) -> dict:
     T = (0.0,) * n
     q0 = _start_pose(spec) if q0 is None else np.asarray(q0, dtype=float)
     reach = sum(lk.length_mm for lk in spec.links) / 10.0
-    duration = ENERGY_PERIODS * math.sqrt(reach / spec.gravity_cm_s2)
+    t_pendulum = math.sqrt(reach / spec.gravity_cm_s2)
+    duration = ENERGY_PERIODS * t_pendulum
+    qd0 = 0.3 / t_pendulum * (-1.0) ** np.arange(n)
+    where = f"{spec.path}: energy check"
 
     def f(y):
         return np.array(deriv(*y, P, T)[0])
 
-    result = {}
-    steps = ENERGY_STEPS
-    for _ in range(4):
+    drifts, steps = [], ENERGY_STEPS
+    for _ in range(5):
         h = duration / steps
-        y = np.concatenate([q0, np.zeros(n)])
-        e0 = energy(y, p)
-        kmax, dmax = 0.0, 0.0
-        for _ in range(steps):
-            k1 = f(y)
-            k2 = f(y + 0.5 * h * k1)
-            k3 = f(y + 0.5 * h * k2)
-            k4 = f(y + h * k3)
-            y = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            if not np.isfinite(y).all():
-                raise SpecError(f"{spec.path}: energy check: the free, unforced motion stopped being finite "
-                                f"within {duration * 1e3:.3g} ms: check lengths and masses")
-            qd = y[n:]
-            kmax = max(kmax, 0.5 * float(qd @ mass(y[:n], p) @ qd))
-            dmax = max(dmax, abs(energy(y, p) - e0))
-        drift = dmax / kmax if kmax > 0 else 0.0
-        result = {"drift": float(drift), "steps": steps, "duration_s": duration, "kinetic_max_erg": kmax}
-        if drift <= ENERGY_TOLERANCE:
+        y = np.concatenate([q0, qd0])
+        try:
+            e0 = energy(y, p)
+            kmax, dmax = 0.5 * float(qd0 @ mass(q0, p) @ qd0), 0.0
+            for _ in range(steps):
+                k1 = f(y)
+                k2 = f(y + 0.5 * h * k1)
+                k3 = f(y + 0.5 * h * k2)
+                k4 = f(y + h * k3)
+                y = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+                qd = y[n:]
+                kmax = max(kmax, 0.5 * float(qd @ mass(y[:n], p) @ qd))
+                dmax = max(dmax, abs(energy(y, p) - e0))
+        except (ArithmeticError, ValueError) as exc:       # plain-Python kernels: 1/0 raises
+            raise SpecError(f"{where}: the free, unforced motion failed ({type(exc).__name__}: {exc}) within "
+                            f"{duration * 1e3:.3g} ms: check lengths and masses") from None
+        if not (np.isfinite(y).all() and math.isfinite(dmax)):
+            raise SpecError(f"{where}: the free, unforced motion stopped being finite within "
+                            f"{duration * 1e3:.3g} ms: check lengths and masses")
+        drifts.append(dmax / kmax if kmax > 0 else 0.0)
+        result = {"drift": float(drifts[-1]), "steps": steps, "duration_s": duration, "kinetic_max_erg": kmax,
+                  "drifts": [float(d) for d in drifts]}
+        if drifts[-1] <= ENERGY_TOLERANCE:
+            return result
+        if len(drifts) >= 3 and all(a >= 8 * b for a, b in zip(drifts[-3:-1], drifts[-2:])):
             return result
         steps *= 2
-    raise SpecError(f"{spec.path}: energy check: K + P of the free, unforced motion changed by {drift:.3g} of "
-                    f"the largest kinetic energy (allowed {ENERGY_TOLERANCE:g}, {steps // 2} RK4 steps over "
-                    f"{duration * 1e3:.3g} ms): the derived equations are not conservative")
+    raise SpecError(f"{where}: K + P of the free, unforced motion changed by {drifts[-1]:.3g} of the largest "
+                    f"kinetic energy (allowed {ENERGY_TOLERANCE:g}; with steps of {duration / ENERGY_STEPS * 1e3:.3g} "
+                    f"ms halved {len(drifts) - 1} times it went {', '.join(f'{d:.2g}' for d in drifts)}, not "
+                    "towards zero): the derived equations are not conservative")
 
 
 def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str, DerivationReport]:
@@ -220,7 +237,10 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
     check_mass_matrix(spec, eom, samples)
     report.mass_matrix_points = len(samples[0])
     t2 = time.perf_counter()
-    source = render_model(spec, config, eom)
+    try:
+        source = render_model(spec, config, eom)
+    except ValueError as exc:               # an expression the code printer cannot write
+        raise SpecError(f"{spec.path}: cannot generate code: {exc}") from None
     t3 = time.perf_counter()
     report.energy = energy_check(spec, source)
     t4 = time.perf_counter()

@@ -104,6 +104,8 @@ class TrigBasis:
         """
         def repl(fn):
             def inner(arg):
+                if not arg.free_symbols:           # a constant (cos(pi/600) from a 0.3 deg offset): a number
+                    return fn(arg)
                 r = self._range(arg)
                 if r is not None:
                     return self.symbol("s" if fn is sp.sin else "c", *r)

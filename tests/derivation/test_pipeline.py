@@ -62,11 +62,11 @@ def test_energy_check_catches_a_right_hand_side_that_does_not_conserve_energy():
     spec = load_spec(MODELS_DIR / "two_link.toml")
     source, _ = derive_checked(spec)
     assert energy_check(spec, source)["drift"] < ENERGY_TOLERANCE
-    # gravity 1 % stronger in the right-hand side than in the energy: energy is no longer conserved
+    # gravity 0.1 % stronger in the right-hand side than in the energy: energy is no longer conserved
     marker = "    g = P[4]\n"
     head, tail = source.split("def _deriv_free", 1)
     assert marker in tail
-    bad = head + "def _deriv_free" + tail.replace(marker, "    g = 1.01*P[4]\n", 1)
+    bad = head + "def _deriv_free" + tail.replace(marker, "    g = 1.001*P[4]\n", 1)
     with pytest.raises(SpecError, match="not conservative") as err:
         energy_check(spec, bad)
     assert "\n" not in str(err.value)
@@ -87,3 +87,20 @@ def test_render_all_checked_gives_the_files_derive_writes():
     files, reports = pipeline.render_all_checked(specs)
     assert files == render_all(specs)
     assert [r.model for r in reports] == [s.name for s in specs]
+
+
+@pytest.mark.parametrize("offset", ["37.5", "0.3", "-90.0"])
+def test_a_knee_offset_that_is_not_a_multiple_of_180_degrees_derives_and_passes_every_check(offset):
+    """0.3 deg gives cos(pi/600), which has no closed form: the code printer writes it as a number; at 37.5 deg
+    the free motion passes close to a fold of the light links and the energy drift converges as h^4 instead of
+    being within tolerance at the first step size."""
+    from beetleleg_gen.derive.spec import parse_spec
+
+    text = (MODELS_DIR / "three_link.toml").read_text(encoding="utf-8")
+    text = text.replace("offset_deg = 180.0", f"offset_deg = {offset}").replace(
+        "limits_deg = [0.0, 180.0]", "limits_deg = [-179.0, 179.0]")
+    source, report = derive_checked(parse_spec(text, "offset.toml"))
+    assert report.crosscheck["mass_matrix"] and report.crosscheck["forcing"]
+    drifts = report.energy["drifts"]
+    assert drifts[-1] <= ENERGY_TOLERANCE or all(a >= 8 * b for a, b in zip(drifts[-3:-1], drifts[-2:]))
+    compile(source, "offset.py", "exec")
