@@ -21,9 +21,11 @@ No rounding happens anywhere, so a difference that is not zero at a point
 proves the two expressions differ. Agreement at random points is the standard
 randomized identity test (Schwartz--Zippel): a non-zero polynomial of degree
 ``d`` vanishes at a point drawn from a set of ``S`` values per variable with
-probability at most ``d/S``; here ``S`` is about ``10^12`` and ``d`` below 100,
-so agreement at a few points means identity with a false-pass probability far
-below ``10^-9``.
+probability at most ``d/S``. Here ``S`` is about ``10^12`` (``a/b`` with ``a, b``
+up to :data:`DRAW`), and ``d`` -- after the substitution ``t`` for each angle and
+clearing the denominators ``1 + t^2`` -- is about ``4n`` plus the degree in the
+parameters and rates, below 100 for chains up to about 20 links; agreement at a
+few points means identity with a false-pass probability far below ``10^-9``.
 
 Examples
 --------
