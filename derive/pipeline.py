@@ -2,11 +2,15 @@
 
 :func:`derive_checked` is the entry point for anything that turns a spec into a
 kernel module (``python -m beetleleg_gen.derive`` writing generated/, a cache of
-rendered modules for any spec path). It has no side effects: it reads nothing
-but the :class:`~beetleleg_gen.derive.spec.Spec` it is given, writes nothing
-that outlives the call, and returns the module's source text and a report of
-what was checked. Any failed check raises :class:`~beetleleg_gen.derive.spec.SpecError`
-with a one-line message naming the spec.
+rendered modules for any spec path). It has no side effects: it takes a
+validated :class:`~beetleleg_gen.derive.spec.Spec` (reading nothing else but the
+package's own templates and sources, for the inputs hash), writes nothing that
+outlives the call (the energy run imports the rendered source from a temporary
+file, removed on return; nothing is compiled), and returns the module's source
+text and a report of what was checked. The source is deterministic: the same
+spec gives the same text (the report's seconds aside). Any failed check raises
+:class:`~beetleleg_gen.derive.spec.SpecError` with a one-line message naming
+the spec.
 
 The checks, run on every derivation:
 
@@ -228,7 +232,10 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
     t0 = time.perf_counter()
     eom = EquationsOfMotion.from_spec(spec)
     t1 = time.perf_counter()
-    cross = compare_exactly(eom)
+    try:
+        cross = compare_exactly(eom)
+    except (ArithmeticError, ValueError) as exc:     # an expression the exact evaluator does not know
+        raise SpecError(f"{spec.path}: cannot cross-check the derived equations: {exc}") from None
     report.crosscheck = cross
     if not (cross["mass_matrix"] and cross["forcing"]):
         raise SpecError(f"{spec.path}: the derived equations differ from sympy.physics.mechanics "

@@ -77,10 +77,16 @@ class TrigBasis:
         self._sym: dict[tuple[str, int, int], sp.Symbol] = {}
 
     def symbol(self, kind: str, a: int, b: int) -> sp.Symbol:
-        """Symbol for ``sin``/``cos`` (kind ``s``/``c``) of ``theta_a + ... + theta_b`` (0-based)."""
+        """Symbol for ``sin``/``cos`` (kind ``s``/``c``) of ``theta_a + ... + theta_b`` (0-based).
+
+        Its name lists the joint numbers: one digit each below 10 joints
+        (``c12`` is ``cos(theta1 + theta2)``), two from 10 joints on (``c0102``;
+        ``c12`` would also be ``cos(theta12)``).
+        """
         key = (kind, a, b)
         if key not in self._sym:
-            name = kind + "".join(str(i + 1) for i in range(a, b + 1))
+            width = 1 if len(self.angles) < 10 else 2
+            name = kind + "".join(f"{i + 1:0{width}d}" for i in range(a, b + 1))
             self._sym[key] = sp.Symbol(name, real=True)
         return self._sym[key]
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 51c98662ec03ac41510d487e9656de7986861c49acffc787ef96e5103eefd5d6 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 b03f63b555e449575741f2b749a6798b65bb797d301e2c66dde14d90aea3b9fb (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '51c98662ec03ac41510d487e9656de7986861c49acffc787ef96e5103eefd5d6'
+INPUTS_SHA256 = 'b03f63b555e449575741f2b749a6798b65bb797d301e2c66dde14d90aea3b9fb'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 

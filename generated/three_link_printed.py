@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 cc54f7e174a5f64907ce1d02586c7da30d410e63963d3fe94b21e75da726553c (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 dba4753d543caa1571d0795ff3e184acb49a6907ffbb6efec44f381f42bd68da (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'cc54f7e174a5f64907ce1d02586c7da30d410e63963d3fe94b21e75da726553c'
+INPUTS_SHA256 = 'dba4753d543caa1571d0795ff3e184acb49a6907ffbb6efec44f381f42bd68da'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 cca362f86101d6ccadae7fa0ba37ac672a34b3739e228cc682e7029498bb1f79 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 edef0b4589b66ab56e2b3c761023d4ca1adc136d03206a546741a0c8be98634e (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'cca362f86101d6ccadae7fa0ba37ac672a34b3739e228cc682e7029498bb1f79'
+INPUTS_SHA256 = 'edef0b4589b66ab56e2b3c761023d4ca1adc136d03206a546741a0c8be98634e'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
 

@@ -67,3 +67,15 @@ def test_scaling_script_prints_one_row_per_link_count(capsys):
     assert main(["3"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split()[:2] == ["n", "derive"] and out[1].split()[0] == "3" and len(out) == 2
+
+
+@pytest.mark.parametrize("n", [3, 9, 10, 12, 20])
+def test_trig_basis_names_are_distinct_however_long_the_chain(n):
+    """At 12 joints, cos(theta1 + theta2) and cos(theta12) were both named c12: the 12-link module's
+    right-hand side was wrong (found by the energy check: K + P changed by 41 %)."""
+    from beetleleg_gen.derive.printer import TrigBasis
+
+    basis = TrigBasis(sp.symbols(f"theta1:{n + 1}"))
+    names = [basis.symbol(k, a, b).name for k in "sc" for a in range(n) for b in range(a, n)]
+    assert len(set(names)) == len(names)
+    assert basis.symbol("c", 0, 1).name == ("c12" if n < 10 else "c0102")
