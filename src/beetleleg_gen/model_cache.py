@@ -51,6 +51,7 @@ import dataclasses
 import hashlib
 import importlib.util
 import json
+import math
 import os
 import shutil
 import sys
@@ -176,7 +177,7 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
         (tmp / Path(spec.path).name).write_text(Path(spec_path).read_bytes().decode("utf-8"), encoding="utf-8")
         manifest = {"model": spec.name, "module": spec.module_name, "spec_file": Path(spec.path).name,
                     "spec_sha256": spec.text_sha256, "key": cache_key(spec),
-                    "derive_seconds": round(seconds, 3), "checks": report}
+                    "derive_seconds": round(seconds, 3), "checks": _jsonable(dataclasses.asdict(report))}
         (tmp / _MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         try:
             os.replace(tmp, entry)
@@ -194,6 +195,17 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
     if not quiet:
         print(f"derived {spec.name} in {seconds:.1f} s -> {module}", file=sys.stderr)
     return module, True
+
+
+def _jsonable(v):
+    """The derivation report as JSON can hold it (non-finite numbers and other objects as text)."""
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    return v if isinstance(v, (str, int, float, bool, type(None))) else str(v)
 
 
 def _import(path: Path, key: str):

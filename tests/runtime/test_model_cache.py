@@ -92,7 +92,7 @@ def test_a_spec_under_a_shipped_models_name_is_refused_unless_it_is_that_spec(tm
 
 
 @pytest.mark.parametrize("text,needle", [
-    ("", "missing"),
+    ("", "the spec is empty"),
     (TWO.replace("length_mm = 10.4", "lenght_mm = 10.4"), "lenght_mm"),
     (TWO.replace("length_mm = 10.4", "length_mm = -1.0"), "length_mm"),
     (TWO.replace("mass_g = 0.01", 'mass_g = "heavy"'), "mass_g"),
