@@ -31,14 +31,16 @@ def _fail(msg: str) -> int:
     return 2
 
 
-def _derive_to_cache(paths) -> int:
+def _derive_to_cache(paths, show_progress: bool) -> int:
     from beetleleg_gen.errors import InputError
     from beetleleg_gen.model_cache import derive_to_cache
+    from beetleleg_gen.progress import Progress, wanted
 
+    bars = Progress(wanted(show_progress), unit="stage")
     for path in paths:
         t0 = time.perf_counter()
         try:
-            module, derived = derive_to_cache(path)
+            module, derived = derive_to_cache(path, progress=bars.task(f"derive {path}"))
         except InputError as exc:
             return _fail(str(exc))
         how = f"derived and checked in {time.perf_counter() - t0:.1f} s" if derived else "already in the cache"
@@ -50,6 +52,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m beetleleg_gen.derive", description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if generated/ differs from a fresh generation")
+    ap.add_argument("--progress", action="store_true",
+                    help="show the derivation's progress even when stderr is not a terminal (on stderr)")
     ap.add_argument("specs", nargs="*", help="spec files to derive into the model cache (with --check: to compare with generated/; default: derive/models/*.toml)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
@@ -59,7 +63,7 @@ def main(argv=None) -> int:
     except SpecError as exc:
         return _fail(str(exc))
     if args.specs and not args.check:
-        return _derive_to_cache(args.specs)
+        return _derive_to_cache(args.specs, args.progress)
     try:
         files, _ = render_all_checked(specs)
     except (SpecError, ValueError) as exc:

@@ -204,7 +204,12 @@ def energy_check(spec: Spec, source: str, q0=None) -> dict:
                     "towards zero): the derived equations are not conservative")
 
 
-def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str, DerivationReport]:
+#: the stages of :func:`derive_checked`, in order (what its ``progress`` counts)
+STAGES = ("derive", "cross-check", "mass matrix", "render", "energy")
+
+
+def derive_checked(spec: Spec, config: CodegenConfig | None = None,
+                   progress=None) -> tuple[str, DerivationReport]:
     """Derive, check and render ``spec``'s kernel module.
 
     Parameters
@@ -213,6 +218,8 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
         A validated spec (:func:`~beetleleg_gen.derive.spec.load_spec`).
     config : CodegenConfig, optional
         Backend options for :func:`~beetleleg_gen.derive.codegen.render_model`.
+    progress : callable, optional
+        ``progress(done, total)`` after each of the :data:`STAGES`.
 
     Returns
     -------
@@ -229,8 +236,16 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
         (singular or ill-conditioned where the leg may run) or the energy run.
     """
     report = DerivationReport(spec.name, spec.n)
+    done = [0]
+
+    def stage():
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], len(STAGES))
+
     t0 = time.perf_counter()
     eom = EquationsOfMotion.from_spec(spec)
+    stage()
     t1 = time.perf_counter()
     try:
         cross = compare_exactly(eom)
@@ -240,16 +255,20 @@ def derive_checked(spec: Spec, config: CodegenConfig | None = None) -> tuple[str
     if not (cross["mass_matrix"] and cross["forcing"]):
         raise SpecError(f"{spec.path}: the derived equations differ from sympy.physics.mechanics "
                         f"({cross['difference']}): the derivation is wrong, not the spec")
+    stage()
     samples = mass_matrix_samples(spec, eom)
     check_mass_matrix(spec, eom, samples)
     report.mass_matrix_points = len(samples[0])
+    stage()
     t2 = time.perf_counter()
     try:
         source = render_model(spec, config, eom)
     except ValueError as exc:               # an expression the code printer cannot write
         raise SpecError(f"{spec.path}: cannot generate code: {exc}") from None
+    stage()
     t3 = time.perf_counter()
     report.energy = energy_check(spec, source)
+    stage()
     t4 = time.perf_counter()
     report.seconds = {"derive": t1 - t0, "check": t2 - t1, "render": t3 - t2, "energy": t4 - t3}
     return source, report

@@ -129,8 +129,16 @@ def _shipped(spec):
     return shipped
 
 
-def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
+def derive_to_cache(spec_path, *, quiet: bool = True, progress=None) -> tuple[Path, bool]:
     """Derive, check and render the spec at ``spec_path`` into the cache unless it is there.
+
+    Parameters
+    ----------
+    spec_path : str or os.PathLike
+    quiet : bool
+        Print nothing (else one line on stderr when it derived).
+    progress : callable, optional
+        ``progress(done, total)`` after each derivation stage (none on a cache hit).
 
     Returns
     -------
@@ -160,7 +168,7 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
                          "installed): pip install 'beetleleg_gen[derive]'") from None
     t0 = time.perf_counter()
     try:
-        source, report = derive_checked(spec)
+        source, report = derive_checked(spec, progress=progress)
     except SpecError as exc:
         raise InputError(str(exc).replace(spec.path, shown.path, 1) if str(exc).startswith(spec.path)
                          else f"{shown.path}: {exc}") from None

@@ -138,9 +138,10 @@ def test_derive_and_simulate_a_spec_from_its_own_folder(tmp_path):
     cache = tmp_path / "cache"
     env = {CACHE_ENV: str(cache)}
     path = _spec(tmp_path)
-    r = run_cli("-m", "beetleleg_gen.derive", path.name, env=env, cwd=tmp_path)
+    r = run_cli("-m", "beetleleg_gen.derive", "--progress", path.name, env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "derived and checked" in r.stdout and str(cache) in r.stdout
+    assert "derived and checked" in r.stdout and str(cache) in r.stdout and len(r.stdout.splitlines()) == 1
+    assert "5/5" in r.stderr and "stage/s" in r.stderr          # the stages' progress, on stderr only
     again = run_cli("-m", "beetleleg_gen.derive", path.name, env=env, cwd=tmp_path)
     assert "already in the cache" in again.stdout
     run = run_cli("-m", "beetleleg_gen.simulate", "--spec", path.name, "--x-mm", "6", "--y-mm", "8",
