@@ -30,6 +30,7 @@ from beetleleg_gen.derive.equations import EquationsOfMotion
 from beetleleg_gen.derive.interface import model_interface
 from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
 from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
+from beetleleg_gen.solvers.layout import AUX_FIELDS
 
 __all__ = [
     "CodegenConfig",
@@ -76,6 +77,10 @@ class CodegenConfig:
     batch_lanes : int
         Batch kernels deal cases round-robin to this many lanes before prange
         splits the lanes among threads (load balance; results do not depend on it).
+    mass_pivot_rtol : float
+        The mass matrix a right-hand side solves counts as positive definite when each pivot of
+        its elimination exceeds this times its diagonal entry (rounding leaves about 1e-15 of it);
+        otherwise the accelerations are NaN, ``mass_ok`` is 0 and a run stops as ``singular_mass``.
     """
 
     cache: bool = True
@@ -85,6 +90,7 @@ class CodegenConfig:
     event_maxiter: int = 200
     inline_cores: bool = True
     batch_lanes: int = 64
+    mass_pivot_rtol: float = 1e-12
 
 
 @dataclass
@@ -187,14 +193,29 @@ class _Emitter:
         return lines, _ops_text(ops)
 
     def solve(self, size: int, matrix_names, rhs_names, out_names):
-        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals."""
+        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals,
+        guarded: ``mass_ok`` is 1.0 when every pivot of the elimination exceeds ``MASS_PIVOT_RTOL``
+        times its diagonal entry (A positive definite to rounding), else 0.0 and every x is NaN.
+
+        The pivots are the elimination's own subexpressions (one common-subexpression pass over the
+        solution and the pivots), so the solution's arithmetic is that of the unguarded solve, bit for bit.
+        """
         A = sp.Matrix(size, size, lambda i, j: sp.Symbol(matrix_names[min(i, j)][max(i, j)]))
         b = sp.Matrix([sp.Symbol(nm) for nm in rhs_names])
         x = A.LUsolve(b)
-        repl, reduced = sp.cse(list(x), symbols=sp.numbered_symbols("z"), order="canonical")
+        _, U, perm = A.LUdecomposition()
+        assert not perm, "the elimination of a symmetric positive definite matrix needs no row exchange"
+        pivots = [U[k, k] for k in range(size)]
+        repl, reduced = sp.cse(list(x) + pivots, symbols=sp.numbered_symbols("z"), order="canonical")
+        sol, piv = reduced[:size], reduced[size:]
         lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
-        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, reduced)]
-        ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
+        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, sol)]
+        tests = [f"({self.printer.doprint(piv[0])} > 0.0)"]
+        tests += [f"({self.printer.doprint(piv[k])} > MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_pd = {' & '.join(tests)}")
+        lines.append("mass_ok = 1.0 if mass_pd else 0.0")
+        lines += [f"{nm} = {nm} if mass_pd else math.nan" for nm in out_names]
+        ops = sp.count_ops([e for _, e in repl] + list(sol), visual=True)
         return lines, _ops_text(ops)
 
 
@@ -287,8 +308,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
     kernels.append(Kernel(
         "_deriv_free", f"{state_args}, P, T",
         "All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)\n"
-        "    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples.",
-        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by)", inline=True))
+        "    and aux = (0, body x (cm), body y (cm), mass_ok); P parameters, T joint torques (dyne*cm), as\n"
+        "    tuples. mass_ok 0.0 (M not positive definite, MASS_PIVOT_RTOL): the accelerations are NaN.",
+        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by, mass_ok)", inline=True))
 
     locked = eom.locked
     if locked is not None:
@@ -308,8 +330,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         kernels.append(Kernel(
             "_deriv_locked", f"{state_args}, P, T",
             f"Joint {locked + 1} locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and\n"
-            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)).",
-            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
+            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm),\n"
+            f"    mass_ok: 0.0 when the free joints' mass matrix is not positive definite, accelerations NaN).",
+            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by, mass_ok)", inline=True))
 
     joints = spec.joints
     return {
@@ -323,6 +346,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "ifc": model_interface(spec),
         "n": n,
         "n_state": ns,
+        "n_aux": len(AUX_FIELDS),
         "n_params": len(ch.params),
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],

@@ -92,8 +92,9 @@ class ModelInterface:
 
     @property
     def stop_reasons(self) -> tuple[str, ...]:
-        """``none``, each constraint's name in table order, then ``max_time`` and ``non_finite``."""
-        return ("none",) + tuple(s.name for s in self.stops) + ("max_time", "non_finite")
+        """``none``, each constraint's name in table order, then ``max_time``, ``non_finite`` and
+        ``singular_mass`` (the mass matrix stopped being positive definite)."""
+        return ("none",) + tuple(s.name for s in self.stops) + ("max_time", "non_finite", "singular_mass")
 
 
 def _const(prefix: str, name: str) -> str:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 eefcb5491c2727dd84e8a0a0716339e59f3c4fc8f715d338eba52e5d009e0705 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 40a279719c808e107f83716d0cc4786a7e2b6fa45fac62e69c24c5469084a2c5 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -27,7 +27,7 @@ from numba import njit, prange
 
 from beetleleg_gen.solvers import roots, tuning
 from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the interface of this module
-    AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE, EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES,
+    AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE, AUX_MASS_OK, EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES,
     N_AUX, N_OUT, N_TUNE, OUT_FIELDS, OUT_HOLD_TORQUE_END, OUT_REASON, OUT_ROWS, OUT_STEPS, OUT_T_END_S,
     OUT_X_END_CM, OUT_X_START_CM, OUT_Y_END_CM, OUT_Y_START_CM, REASON_NONE, SOLVED, TUNE_FIELDS, TUNE_RUN_OUT,
     TUNE_RUNS, TUNE_STATUS)
@@ -37,9 +37,9 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'eefcb5491c2727dd84e8a0a0716339e59f3c4fc8f715d338eba52e5d009e0705'
+INPUTS_SHA256 = '40a279719c808e107f83716d0cc4786a7e2b6fa45fac62e69c24c5469084a2c5'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '3df2d9a5cdb322307d760f0bc89e16f1e2eeaf4b31159f7da9338692031f1d56'
+SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -94,11 +94,14 @@ STOP_TABLE = (
 )
 N_CON = 9
 #: OUT_REASON codes: none (not stopped), STOP_TABLE[c] as code REASON_FIRST_STOP + c, max_time
-#: (t_max reached), non_finite (the state stopped being a number: diverged)
-STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'theta3_min', 'theta3_max', 'body_height', 'joint3_slip', 'joint3_slip', 'max_time', 'non_finite')
+#: (t_max reached), non_finite (the state stopped being a number: diverged), singular_mass (the mass
+#: matrix solved at a finite state of the last step was not positive definite: an elimination pivot
+#: not above MASS_PIVOT_RTOL times its diagonal entry)
+STOP_REASONS = ('none', 'theta1_min', 'theta1_max', 'theta2_min', 'theta2_max', 'theta3_min', 'theta3_max', 'body_height', 'joint3_slip', 'joint3_slip', 'max_time', 'non_finite', 'singular_mass')
 REASON_FIRST_STOP = 1
 REASON_MAX_TIME = 10
 REASON_NON_FINITE = 11
+REASON_SINGULAR_MASS = 12
 
 #: the columns run() records per step in `traj` (s, rad, rad/s, cm, dyne*cm)
 TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'theta3', 'dtheta1', 'dtheta2', 'dtheta3', 'body_x_cm', 'body_y_cm', 'hold_torque')
@@ -127,6 +130,9 @@ INIT_BELOW_GROUND = 5
 #: solver constants (beetleleg_gen.derive.codegen.CodegenConfig)
 EVENT_XTOL_S = 1e-14
 EVENT_MAXITER = 200
+#: the mass matrix counts as positive definite when every pivot of its elimination exceeds this
+#: times its diagonal entry (AUX_MASS_OK; a run stops as singular_mass otherwise)
+MASS_PIVOT_RTOL = 1e-12
 BATCH_LANES = 64
 
 
@@ -422,7 +428,8 @@ def initial_angles(x_cm, y_cm, p):
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _deriv_free(u0, u1, u2, u3, u4, u5, P, T):
     """All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)
-    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples."""
+    and aux = (0, body x (cm), body y (cm), mass_ok); P parameters, T joint torques (dyne*cm), as
+    tuples. mass_ok 0.0 (M not positive definite, MASS_PIVOT_RTOL): the accelerations are NaN."""
     # ops: 25 add, 6 div, 87 mul, 1 neg, 6 pow, 24 sub; solve: 3 div, 15 mul, 3 pow, 11 sub
     l1 = P[0]
     l2 = P[1]
@@ -498,20 +505,28 @@ def _deriv_free(u0, u1, u2, u3, u4, u5, P, T):
     z0 = 1.0/(M00)
     z1 = M01*z0
     z2 = -M02*z1 + M12
-    z3 = 1.0/((-M01*M01*z0 + M11))
-    z4 = b0*z1
-    z5 = (-M02*b0*z0 + b2 - z2*z3*(b1 - z4))/(-M02*M02*z0 + M22 - z2*z2*z3)
-    z6 = z3*(b1 - z2*z5 - z4)
-    a0 = z0*(-M01*z6 - M02*z5 + b0)
-    a1 = z6
-    a2 = z5
-    return (u3, u4, u5, a0, a1, a2), (0.0, bx, by)
+    z3 = -M01*M01*z0 + M11
+    z4 = 1.0/(z3)
+    z5 = -M02*M02*z0 + M22 - z2*z2*z4
+    z6 = b0*z1
+    z7 = (-M02*b0*z0 + b2 - z2*z4*(b1 - z6))/z5
+    z8 = z4*(b1 - z2*z7 - z6)
+    a0 = z0*(-M01*z8 - M02*z7 + b0)
+    a1 = z8
+    a2 = z7
+    mass_pd = (M00 > 0.0) & (z3 > MASS_PIVOT_RTOL*M11) & (z5 > MASS_PIVOT_RTOL*M22)
+    mass_ok = 1.0 if mass_pd else 0.0
+    a0 = a0 if mass_pd else math.nan
+    a1 = a1 if mass_pd else math.nan
+    a2 = a2 if mass_pd else math.nan
+    return (u3, u4, u5, a0, a1, a2), (0.0, bx, by, mass_ok)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
     """Joint 3 locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and
-    aux = (torque needed to hold joint 3 (dyne*cm, thesis A.4), body x (cm), body y (cm))."""
+    aux = (torque needed to hold joint 3 (dyne*cm, thesis A.4), body x (cm), body y (cm),
+    mass_ok: 0.0 when the free joints' mass matrix is not positive definite, accelerations NaN)."""
     # ops: 20 add, 6 div, 69 mul, 1 neg, 5 pow, 20 sub; solve: 2 div, 5 mul, 1 pow, 3 sub
     l1 = P[0]
     l2 = P[1]
@@ -578,11 +593,16 @@ def _deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
     bx = c1*l1 - x16 - x26
     by = l1*s1 - l2*s12 - l3*s123
     z0 = 1.0/(M00)
-    z1 = (-M01*b0*z0 + b1)/(-M01*M01*z0 + M11)
-    a0 = z0*(-M01*z1 + b0)
-    a1 = z1
+    z1 = -M01*M01*z0 + M11
+    z2 = (-M01*b0*z0 + b1)/z1
+    a0 = z0*(-M01*z2 + b0)
+    a1 = z2
+    mass_pd = (M00 > 0.0) & (z1 > MASS_PIVOT_RTOL*M11)
+    mass_ok = 1.0 if mass_pd else 0.0
+    a0 = a0 if mass_pd else math.nan
+    a1 = a1 if mass_pd else math.nan
     hold = Mj0*a0 + Mj1*a1 + hj
-    return (u3, u4, 0.0, a0, a1, 0.0), (hold, bx, by)
+    return (u3, u4, 0.0, a0, a1, 0.0), (hold, bx, by, mass_ok)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
@@ -620,7 +640,7 @@ def _constraints(s, x, L, t_f):
 @njit(cache=True, fastmath=False, error_model='numpy')
 def constraints(y, aux, settings, t_f, out):
     """Array form of _constraints: out[c] for each row c of STOP_TABLE."""
-    g = _constraints((y[0], y[1], y[2], y[3], y[4], y[5],), (aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM]),
+    g = _constraints((y[0], y[1], y[2], y[3], y[4], y[5],), (aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM], aux[AUX_MASS_OK]),
                      (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], ), t_f)
     for c in range(N_CON):
         out[c] = g[c]
@@ -641,7 +661,7 @@ def _advance(mode, s, k1, h, P, T):
     acc = k1
     k = k1
     u = s
-    x = (0.0, 0.0, 0.0)
+    x = (0.0, 0.0, 0.0, 0.0, )
     h6 = h / 6.0
     for stage in range(4):
         if stage < 3:
@@ -665,7 +685,7 @@ def _advance_call(mode, s, k1, h, P, T):
     acc = k1
     k = k1
     u = s
-    x = (0.0, 0.0, 0.0)
+    x = (0.0, 0.0, 0.0, 0.0, )
     h6 = h / 6.0
     for stage in range(4):
         if stage < 3:
@@ -760,6 +780,36 @@ def _finite(v):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
+def _fault(mode, s, h, P, T):
+    """Why the RK4 step of size h (s) from the finite state tuple s gave a state or slope that is not
+    finite: REASON_SINGULAR_MASS when the mass matrix solved at one of its stage states -- s, the three
+    inner stages, the end point, in order, as far as they are finite -- is not positive definite
+    (AUX_MASS_OK 0.0), else REASON_NON_FINITE (the numbers overflowed). Out of line: a run calls it once."""
+    k, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    if x[AUX_MASS_OK] == 0.0:
+        return REASON_SINGULAR_MASS
+    acc = k
+    h6 = h / 6.0
+    for stage in range(4):
+        if not _finite(k):
+            return REASON_NON_FINITE
+        if stage < 3:
+            ch = (1.0 if stage == 2 else 0.5) * h
+            u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
+        else:
+            u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
+        if not _finite(u):
+            return REASON_NON_FINITE
+        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        if x[AUX_MASS_OK] == 0.0:
+            return REASON_SINGULAR_MASS
+        if stage < 3:
+            w = 1.0 if stage == 2 else 2.0
+            acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
+    return REASON_NON_FINITE
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
 def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     """Integrate run mode `mode` from y0 with fixed RK4 step h (s) until a stop constraint fires.
 
@@ -773,8 +823,9 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
     The state, its slope and the constraint values live in registers (tuples): each step
     evaluates the right-hand side four times, the fourth also being the next step's first
-    stage. A step whose state (or aux) is not finite ends the run with REASON_NON_FINITE at the
-    last finite state. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
+    stage. A step whose state (or aux) is not finite ends the run at the last finite state, with
+    REASON_SINGULAR_MASS when the mass matrix at one of that step's stages was not positive
+    definite (_fault), else REASON_NON_FINITE. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
     T = (tau[0], tau[1], tau[2],)
@@ -816,7 +867,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 continue
             if not (_finite(sn) and _finite(xn)):
                 # the state (or what it implies) is no longer a number: the last finite state is reported
-                reason = REASON_NON_FINITE
+                reason = _fault(mode, s, h, P, T)
                 t_end = step * h
                 steps = step
                 break
@@ -922,10 +973,11 @@ def _drive(T2, tau):
 def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
     """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out.
 
-    A run that diverged (REASON_NON_FINITE) gives ytravel NaN: its last finite state is no answer."""
+    A run that diverged (REASON_NON_FINITE) or met a mass matrix that is not positive definite
+    (REASON_SINGULAR_MASS) gives ytravel NaN: its last regular state is no answer."""
     _drive(T2, tau)
     run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
-    if out[OUT_REASON] == REASON_NON_FINITE:
+    if out[OUT_REASON] == REASON_NON_FINITE or out[OUT_REASON] == REASON_SINGULAR_MASS:
         return np.nan, out[OUT_REASON], out[OUT_STEPS]
     return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
 

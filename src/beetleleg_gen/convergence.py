@@ -66,7 +66,8 @@ def error_estimate(fine: dict, coarse: dict) -> dict[str, np.ndarray]:
 
     Both are decoded run results (``reason``, ``time_ms``, ``xtravel_mm``, ``ytravel_mm`` and, for
     ``fine``, ``steps`` arrays; without ``steps`` every run counts as long enough). A run that
-    diverged (``non_finite`` true) is never converged.
+    diverged or met a singular mass matrix (``failed`` true; ``non_finite`` for results decoded
+    before that flag) is never converged.
 
     Returns
     -------
@@ -84,7 +85,7 @@ def error_estimate(fine: dict, coarse: dict) -> dict[str, np.ndarray]:
         ok = same & (out["err_time_ms"] <= TOL_TIME_MS) & (out["err_xtravel_mm"] <= TOL_TRAVEL_MM) \
             & (out["err_ytravel_mm"] <= TOL_TRAVEL_MM) & (steps >= MIN_STEPS)
         exact = same & (steps == 0) & (np.asarray(fine["time_ms"]) == 0.0) & (np.asarray(coarse["time_ms"]) == 0.0)
-    diverged = np.asarray(fine.get("non_finite", np.zeros(len(same), dtype=bool)), dtype=bool)
+    diverged = np.asarray(fine.get("failed", fine.get("non_finite", np.zeros(len(same), dtype=bool))), dtype=bool)
     out["converged"] = (ok | exact) & ~diverged
     return out
 

@@ -145,14 +145,13 @@ class KernelInterface:
         dict
             ``reason`` (int; an index into STOP_REASONS), ``time_ms``, ``xtravel_mm``,
             ``ytravel_mm``, ``steps`` and ``rows`` (int), ``hold_torque_end`` (dyne*cm),
-            ``non_finite`` (bool: the run diverged), and the raw fields by their names
-            (``t_end_s``, ``x_start_cm`` ...). Rows that did not run (NaN) give reason/steps -1
-            and NaN quantities.
+            ``non_finite`` (bool: the run diverged), ``singular_mass`` (bool: its mass matrix stopped
+            being positive definite), ``failed`` (either: the run has no answer), and the raw fields by
+            their names (``t_end_s``, ``x_start_cm`` ...). Rows that did not run (NaN) give reason/steps
+            -1 and NaN quantities.
         """
         f = self._fields(self.module.OUT_FIELDS, outs)
-        out = _physical(f)
-        out["non_finite"] = out["reason"] == self.module.REASON_NON_FINITE
-        return out
+        return _flags(_physical(f), self.module)
 
     def decode_tunes(self, results: np.ndarray) -> dict[str, np.ndarray]:
         """Named results of tuner rows: every TUNE_FIELDS name, then the tuned run as :meth:`decode_runs`
@@ -160,8 +159,7 @@ class KernelInterface:
         mod = self.module
         own = mod.TUNE_FIELDS[:mod.TUNE_RUN_OUT]
         f = self._fields(own, results)
-        run = _physical(self._fields(mod.OUT_FIELDS, results, mod.TUNE_RUN_OUT))
-        run["non_finite"] = run["reason"] == mod.REASON_NON_FINITE
+        run = _flags(_physical(self._fields(mod.OUT_FIELDS, results, mod.TUNE_RUN_OUT)), mod)
         f["status"] = _ints(f["status"])
         return {**run, **f}
 
@@ -183,6 +181,14 @@ class KernelInterface:
         cols += [("body_x_mm", c["body_x_cm"] * 10.0), ("body_y_mm", c["body_y_cm"] * 10.0),
                  ("hold_torque_dyne_cm", c["hold_torque"])]
         return cols
+
+
+def _flags(out: dict[str, np.ndarray], mod: ModuleType) -> dict[str, np.ndarray]:
+    """The failure flags of decoded runs: ``non_finite``, ``singular_mass`` and ``failed`` (either)."""
+    out["non_finite"] = out["reason"] == mod.REASON_NON_FINITE
+    out["singular_mass"] = out["reason"] == mod.REASON_SINGULAR_MASS
+    out["failed"] = out["non_finite"] | out["singular_mass"]
+    return out
 
 
 def _ints(a: np.ndarray) -> np.ndarray:

@@ -187,9 +187,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     v = m.kernel("body_velocity")(y_end, rs.params)
     reason = m.stop_reasons[int(r["reason"][0])]
     converged = r["converged"][0]
-    warn_not_converged(f"simulate {m.name} ({float(x_mm):g}, {float(y_mm):g}) mm, T2 = {float(np.max(tau)):g}",
-                       [converged],
-                       r["step_ms"])
+    if not r["failed"][0]:          # a failed run (non_finite, singular_mass) says so by its stop reason
+        warn_not_converged(f"simulate {m.name} ({float(x_mm):g}, {float(y_mm):g}) mm, T2 = {float(np.max(tau)):g}",
+                           [converged], r["step_ms"])
     return RunResult(
         model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
         t_f=float(rs.t_f) if rs.locked else None, frictionless=bool(s.frictionless),
@@ -320,6 +320,10 @@ def main(argv=None) -> int:
     if r.stop_reason == "non_finite":
         print(f"python -m beetleleg_gen.simulate: the run diverged: its state stopped being finite at "
               f"{r.time_ms:g} ms (exit 1)", file=sys.stderr)
+        return 1
+    if r.stop_reason == "singular_mass":
+        print(f"python -m beetleleg_gen.simulate: the run stopped at {r.time_ms:g} ms: its mass matrix is singular "
+              "there (not positive definite to 12 digits: a link with next to no mass?) (exit 1)", file=sys.stderr)
         return 1
     return 0
 

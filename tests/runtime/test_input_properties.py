@@ -64,7 +64,7 @@ def _check_refusal_or_result(prog: str, code: int, out: str, err: str, step_give
     others = [ln for ln in lines if ln not in warnings_]
     assert code in (0, 1), (code, err)
     if code == 1:
-        assert len(others) == 1 and "diverged" in others[0], err
+        assert len(others) == 1 and ("diverged" in others[0] or "mass matrix is singular" in others[0]), err
     else:
         assert others == [], err
     if warnings_:

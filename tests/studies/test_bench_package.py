@@ -85,6 +85,8 @@ def test_kernel_calls_read_the_generated_layouts_by_name(bm):
     names = kc.reason_names(m)
     expected = [f"{c}_{side}" for c in mod.COORDINATES for side in ("min", "max")] + ["body_height"]
     assert [names[c.reason] for c in cons][:len(expected)] == expected
-    assert [names[c.reason] for c in cons] == list(names[1:-2])
-    assert names[kc.max_time_reason(m)] == "max_time" and kc.max_time_reason(m) == len(names) - 2
+    # after the constraints: max_time, then the two failures (non_finite, singular_mass)
+    assert [names[c.reason] for c in cons] == list(names[1:-3])
+    assert names[kc.max_time_reason(m)] == "max_time" and kc.max_time_reason(m) == len(names) - 3
+    assert names[-2:] == ("non_finite", "singular_mass")
     assert kc.run_kernel(m, bm.mode).mode == m.interface.mode_code(bm.mode) and kc.spec_file(m).is_file()

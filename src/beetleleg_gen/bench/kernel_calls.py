@@ -57,7 +57,7 @@ import numpy as np
 __all__ = ["RUN_FUNCTION", "StopLimits", "StopConstraint", "KernelCall", "run_name", "batch_name", "run_kernel",
            "batch_kernel", "module_file", "spec_sha256", "spec_file", "reason_names", "default_stops",
            "located_stops", "stop_limits", "stop_constraints", "max_time_reason", "n_out", "out_layout",
-           "empty_traj", "single_calls", "batch_call", "decode_outs", "rhs_function", "rhs_loop"]
+           "empty_traj", "single_calls", "batch_call", "decode_outs", "rhs_function", "aux_named", "rhs_loop"]
 
 #: the generated function a run calls (its name in the LLVM IR)
 RUN_FUNCTION = "run"
@@ -257,6 +257,12 @@ def rhs_function(model, mode: str):
         ev(code, y, p, tau, dy, aux)
         return dy, aux
     return f
+
+
+def aux_named(model, aux, names) -> np.ndarray:
+    """The entries of an ``aux`` array (``AUX_FIELDS``) called ``names``, in that order."""
+    fields = list(model.module.AUX_FIELDS)
+    return np.asarray(aux)[[fields.index(n) for n in names]]
 
 
 def rhs_loop(model, mode: str):

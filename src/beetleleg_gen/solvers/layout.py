@@ -38,11 +38,14 @@ OUT_HOLD_TORQUE_END = OUT_FIELDS.index("hold_torque_end")
 N_OUT = len(OUT_FIELDS)
 
 #: the auxiliary outputs of every right-hand side, beside dy/dt: the torque holding the friction
-#: joint (dyne*cm; 0 when none is held) and the body's centre of mass (cm)
-AUX_FIELDS = ("hold_torque", "body_x_cm", "body_y_cm")
+#: joint (dyne*cm; 0 when none is held), the body's centre of mass (cm), and whether the mass matrix
+#: solved there is positive definite (1.0; 0.0 when an elimination pivot is not above MASS_PIVOT_RTOL
+#: times its diagonal entry: the accelerations are then NaN and a run stops as singular_mass)
+AUX_FIELDS = ("hold_torque", "body_x_cm", "body_y_cm", "mass_ok")
 AUX_HOLD_TORQUE = AUX_FIELDS.index("hold_torque")
 AUX_BODY_X_CM = AUX_FIELDS.index("body_x_cm")
 AUX_BODY_Y_CM = AUX_FIELDS.index("body_y_cm")
+AUX_MASS_OK = AUX_FIELDS.index("mass_ok")
 N_AUX = len(AUX_FIELDS)
 
 #: where a run ends when a stop constraint is crossed inside a step: located inside the step by

@@ -50,8 +50,10 @@ C_FROZEN_SPEC_SHA256 = {
 #: the C's out row (rk4_run.h: reason, t_end, x0, y0, x_end, y_end, steps, 0, hold torque) and its length
 C_OUT_LAYOUT = {"reason": 0, "x_start_cm": 2, "x_end_cm": 4, "steps": 6}
 C_N_OUT = 9
-#: the C's aux: hold torque, body x, body y
-C_N_AUX = 3
+#: the C's aux: hold torque, body x, body y (the generated kernels' AUX_FIELDS of those names; their
+#: mass_ok flag has no C counterpart)
+C_AUX_FIELDS = ("hold_torque", "body_x_cm", "body_y_cm")
+C_N_AUX = len(C_AUX_FIELDS)
 
 BASE_FLAGS = ["-O3", "-march=native", "-fPIC", "-std=gnu11"]
 LOCKSTEP_FLAGS = ["-fno-math-errno", "-fno-builtin-sin", "-fno-builtin-cos"]
@@ -263,6 +265,7 @@ def check_c_rhs(crun: CRuns, model, bm) -> dict:
         tau = model.torques(rng.uniform(500, 2500))
         dy_c, aux_c = crun.rhs(y, p, tau)
         dy, aux = rhs(y, p, tau)
+        aux = kc.aux_named(model, aux, C_AUX_FIELDS)
         a, b = np.concatenate([dy, aux]), np.concatenate([dy_c, aux_c])
         worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(a)))))
     return {"states": 200, "max_rel_diff": worst, "agrees": worst < 1e-10}

@@ -12,8 +12,8 @@ Examples
 >>> lam = Lambdified(m, "free")
 >>> p = m.params()
 >>> dy, aux = lam.rhs(m.initial_state(6.0, 8.0, p), p, m.torques(1450.0))
->>> [round(float(v), 6) for v in aux[1:]]
-[0.6, 0.8]
+>>> [round(float(v), 6) for v in aux[AUX_BODY_X_CM:AUX_BODY_Y_CM + 1]], aux[AUX_MASS_OK]
+([0.6, 0.8], 1.0)
 >>> [c.kind for c in lam.stops]
 ['min', 'max', 'min', 'max', 'ground']
 """
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from beetleleg_gen.solvers.layout import AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE
+from beetleleg_gen.solvers.layout import AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_HOLD_TORQUE, AUX_MASS_OK
 
 from beetleleg_gen.bench import kernel_calls as kc
 
@@ -89,6 +89,7 @@ class Lambdified:
             hold = float(np.dot(c[:-1], qdd) + c[-1])
         aux = np.empty(len(AUX_FIELDS))
         aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM] = hold, bx, by
+        aux[AUX_MASS_OK] = 1.0          # numpy's solve raises on a singular matrix instead
         return dy, aux
 
     def body(self, y, p, tau):
