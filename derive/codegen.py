@@ -353,6 +353,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "joint_names": [j.name for j in joints],
         "joint_modes": [j.mode for j in joints],
         "driven": [i for i, j in enumerate(joints) if j.mode == "driven"],
+        "default_profiles": [(j.name, j.profile_ms_torque) for j in joints if j.profile_ms_torque],
         "locked": -1 if locked is None else locked,
         "friction_default": (joints[locked].friction_default if locked is not None else math.nan),
         "link_names": [lk.name for lk in spec.links],

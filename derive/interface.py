@@ -13,6 +13,8 @@ this module adds the model's own:
   height in cm, the event mode), with the spec's defaults;
 * the **stop table**: one row per stop constraint (name, kind, joint, side), in
   the order of the model's ``STOP_REASONS[1:]``;
+* the **torque table** a run takes: one row per knot, its time (s) then each
+  joint's torque (dyne*cm), linear between knots (a constant torque is one row);
 * the **trajectory columns**, the **starting-pose statuses** and the **run
   modes** (``free``; ``locked`` when a joint is held by friction).
 
@@ -24,6 +26,8 @@ Examples
 [('joint3_slip', 'hold_torque', 2, 'high'), ('joint3_slip', 'hold_torque', 2, 'low')]
 >>> [f.const for f in ifc.settings][:2], ifc.modes
 (['S_THETA1_LOW_RAD', 'S_THETA1_HIGH_RAD'], ('free', 'locked'))
+>>> [f.name for f in ifc.torque]
+['t_s', 'foot_dyne_cm', 'knee_dyne_cm', 'coxa_dyne_cm']
 """
 
 from __future__ import annotations
@@ -84,6 +88,7 @@ class ModelInterface:
     trajectory: tuple[Field, ...]
     init_status: tuple[Field, ...]
     modes: tuple[str, ...]
+    torque: tuple[Field, ...] = ()
 
     @property
     def limit_settings(self) -> tuple[Field, ...]:
@@ -124,8 +129,10 @@ def model_interface(spec: Spec) -> ModelInterface:
     traj_names = (["t_s"] + coords + ["d" + c for c in coords] + ["body_x_cm", "body_y_cm", "hold_torque"])
     trajectory = tuple(Field(name, _const("TRAJ", name)) for name in traj_names)
     init = (["ok", "unreachable"] + [f"{c}_limit" for c in coords] + ["below_ground"])
+    torque = (Field("t_s", "TORQUE_T_S"),) + tuple(Field(f"{j.name}_dyne_cm", _const("TORQUE", f"{j.name}_dyne_cm"))
+                                                     for j in spec.joints)
     return ModelInterface(
-        settings=tuple(settings), stops=tuple(stops), trajectory=trajectory,
+        settings=tuple(settings), stops=tuple(stops), trajectory=trajectory, torque=torque,
         init_status=tuple(Field(name, _const("INIT", name)) for name in init),
         modes=("free", "locked") if held else ("free",),
     )

@@ -95,7 +95,7 @@ MAX_NAME_LENGTH = 64
 GENERATED_MODULE_NAMES = frozenset({
     "math", "np", "njit", "prange", "roots", "tuning",
     "_deriv", "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_ytravel", "eval_rhs",
-    "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one",
+    "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
     "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
     "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",
     "FRICTION_JOINT", "FRICTION_DEFAULT", "PARAM_NAMES", "PARAM_DOCS", "DEFAULT_PARAMS", "STOPS",
@@ -207,6 +207,10 @@ class Joint:
         ``(low, high)`` in degrees: a run stops when the angle leaves it.
     friction_default : float or None
         Default t_f in g*cm^2/s^2 for a ``friction`` joint.
+    profile_ms_torque : tuple of (float, float) or None
+        A ``driven`` joint's default torque profile, knots (time ms, torque g*cm^2/s^2) with
+        increasing times: a run given no torque for the joint follows it (linear between knots,
+        the end values held outside them).
     """
 
     name: str
@@ -215,6 +219,7 @@ class Joint:
     mode: str
     limits_deg: tuple[float, float] | None
     friction_default: float | None
+    profile_ms_torque: tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -301,7 +306,9 @@ class Spec:
 _TOP_KEYS = {"model", "joint", "link", "mass", "body", "initial"}
 _MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "variant_note"}
 _MODEL_REQUIRED = {"name", "title", "source", "gravity_cm_s2"}
-_JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default"}
+_JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default", "profile_ms_torque"}
+#: most knots a spec's default torque profile may have
+MAX_PROFILE_KNOTS = 1000
 _LINK_KEYS = {"name", "length_mm"}
 _MASS_KEYS = {"name", "link", "mass_g", "at", "at_kinetic", "at_potential"}
 _BODY_KEYS = {"point", "min_height_mm"}
@@ -310,6 +317,24 @@ _INITIAL_KEYS = {"knee", "aligned_links"}
 
 def _fail(where: str, msg: str) -> SpecError:
     return SpecError(f"{where}: {msg}")
+
+
+def _profile(where: str, value: object) -> tuple[tuple[float, float], ...]:
+    """A joint's ``profile_ms_torque``: [[t_ms, torque], ...], 1 to MAX_PROFILE_KNOTS knots, times >= 0 increasing."""
+    if not isinstance(value, list) or not 1 <= len(value) <= MAX_PROFILE_KNOTS:
+        raise _fail(where, f"profile_ms_torque = {value!r} must be a list of 1 to {MAX_PROFILE_KNOTS} "
+                           "[time_ms, torque] pairs, e.g. [[0, 0], [20, 1400]]")
+    knots: list[tuple[float, float]] = []
+    for k, pt in enumerate(value):
+        if not isinstance(pt, list) or len(pt) != 2:
+            raise _fail(where, f"profile_ms_torque[{k}] = {pt!r} must be a [time_ms, torque] pair")
+        t = _number(where, f"profile_ms_torque[{k}][0]", pt[0], lo=0.0)
+        v = _number(where, f"profile_ms_torque[{k}][1]", pt[1])
+        if knots and not t > knots[-1][0]:
+            raise _fail(where, f"profile_ms_torque[{k}] at {t:g} ms: times must increase "
+                               f"(the knot before is at {knots[-1][0]:g} ms)")
+        knots.append((t, v))
+    return tuple(knots)
 
 
 def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
@@ -463,9 +488,14 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
             friction = _number(w, "friction_default", t["friction_default"], lo=0.0)
         elif "friction_default" in t:
             raise _fail(w, "friction_default is only allowed on a joint with mode = 'friction'")
+        profile = None
+        if "profile_ms_torque" in t:
+            if mode != "driven":
+                raise _fail(w, "profile_ms_torque is only allowed on a joint with mode = 'driven'")
+            profile = _profile(w, t["profile_ms_torque"])
         joints.append(Joint(_name(w, "joint", t["name"]), _name(w, "coordinate", t["coordinate"]),
                             _number(w, "offset_deg", t["offset_deg"], lo=-360, hi=360),
-                            mode, limits, friction))
+                            mode, limits, friction, profile))
     if len(joints) != len(links):
         raise _fail(path, f"{len(joints)} joints but {len(links)} links: a serial chain has one joint per link")
     if len(links) < 2:

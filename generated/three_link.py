@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 31a6ad26c7c651efb2062181840e24acdbcbc794147be131b2319a9e67b4289a (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 cdc8d9d9dadfbb6af80438f6a9150a4857496b5e7745c4815fbdd6e58eef576a (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '31a6ad26c7c651efb2062181840e24acdbcbc794147be131b2319a9e67b4289a'
+INPUTS_SHA256 = 'cdc8d9d9dadfbb6af80438f6a9150a4857496b5e7745c4815fbdd6e58eef576a'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -50,6 +50,9 @@ LINK_NAMES = ('tibia', 'femur', 'body')
 MASS_NAMES = ('tibia', 'femur', 'body')
 #: joints driven by a torque given per run
 DRIVEN_JOINTS = (1,)
+#: the spec's default torque profiles: (driven joint, ((time ms, torque dyne*cm), ...)) -- a run
+#: given no torque for that joint follows it
+DEFAULT_TORQUE_PROFILES = ()
 #: joint held by Coulomb friction (-1: none) and its default t_f (dyne*cm)
 FRICTION_JOINT = 2
 FRICTION_DEFAULT = 10.0
@@ -102,6 +105,17 @@ REASON_FIRST_STOP = 1
 REASON_MAX_TIME = 10
 REASON_NON_FINITE = 11
 REASON_SINGULAR_MASS = 12
+
+#: the columns of the torque table `tau` a run takes: one row per knot, its time (s) then each joint's
+#: torque (dyne*cm); linear between knots (times increasing), the end values held outside the table;
+#: one row is a constant torque. Column TORQUE_JOINT + j is joint j's.
+TORQUE_COLUMNS = ('t_s', 'foot_dyne_cm', 'knee_dyne_cm', 'coxa_dyne_cm')
+TORQUE_T_S = 0
+TORQUE_FOOT_DYNE_CM = 1
+TORQUE_KNEE_DYNE_CM = 2
+TORQUE_COXA_DYNE_CM = 3
+TORQUE_JOINT = TORQUE_FOOT_DYNE_CM
+N_TORQUE = 4
 
 #: the columns run() records per step in `traj` (s, rad, rad/s, cm, dyne*cm)
 TRAJ_COLUMNS = ('t_s', 'theta1', 'theta2', 'theta3', 'dtheta1', 'dtheta2', 'dtheta3', 'body_x_cm', 'body_y_cm', 'hold_torque')
@@ -649,13 +663,15 @@ def constraints(y, aux, settings, t_f, out):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
-def _advance(mode, s, k1, h, P, T):
+def _advance(mode, s, k1, h, P, Tm, Te):
     """One classical RK4 step of size h (s) from the state tuple s, whose slope k1 is given, and the
     slope at its end: (state, slope, aux) there -- the next step's first stage.
 
     Stages k2, k3, k4 at s + h/2 k1, s + h/2 k2, s + h k3, then the end point
     s + h/6 (k1 + 2 k2 + 2 k3 + k4), take turns at one call of the right-hand side:
-    numba types and lowers one inlined copy of it per run mode, not four.
+    numba types and lowers one inlined copy of it per run mode, not four. The joint torques
+    are Tm at the step's middle (k2, k3) and Te at its end (k4 and the end point's slope);
+    k1 was taken with the torques at its start.
     """
     acc = k1
     k = k1
@@ -668,7 +684,7 @@ def _advance(mode, s, k1, h, P, T):
             u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
-        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
@@ -676,7 +692,7 @@ def _advance(mode, s, k1, h, P, T):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _advance_call(mode, s, k1, h, P, T):
+def _advance_call(mode, s, k1, h, P, Tm, Te):
     """_advance out of line, its slopes by _deriv_call: for the paths a run takes once (the root finder,
     the located stop), so that only the step loop carries inlined right-hand sides (same arithmetic,
     same bits). Rendered from the same macro as _advance: calling _advance here instead would inline
@@ -692,7 +708,7 @@ def _advance_call(mode, s, k1, h, P, T):
             u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
-        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
@@ -701,7 +717,8 @@ def _advance_call(mode, s, k1, h, P, T):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def eval_rhs(mode, y, p, tau, dy, aux):
-    """Array form of _deriv: dy = f(y) for parameters p and torques tau; aux as AUX_FIELDS."""
+    """Array form of _deriv: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
+    joint); aux as AUX_FIELDS."""
     d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
     for i in range(N_STATE):
         dy[i] = d[i]
@@ -711,16 +728,42 @@ def eval_rhs(mode, y, p, tau, dy, aux):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def rk4_step(mode, y, h, p, tau):
-    """One RK4 step of size h (s) from state y in run mode `mode` (returns a new array)."""
+    """One RK4 step of size h (s) from state y in run mode `mode` with constant joint torques tau
+    (dyne*cm, one per joint; returns a new array)."""
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
     T = (tau[0], tau[1], tau[2],)
     s = (y[0], y[1], y[2], y[3], y[4], y[5],)
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-    sn, kn, xn = _advance_call(mode, s, k1, h, P, T)
+    sn, kn, xn = _advance_call(mode, s, k1, h, P, T, T)
     out = np.empty(N_STATE)
     for i in range(N_STATE):
         out[i] = sn[i]
     return out
+
+
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+def _torque_at(tau, k, t):
+    """(segment, joint torques) at time t (s) of the torque table tau (rows: knots, TORQUE_COLUMNS).
+
+    Linear between knots, the end values held outside the table; the search starts from segment k
+    (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
+    constant: its values are returned as they are, bit for bit.
+    """
+    last = tau.shape[0] - 1
+    while k < last and tau[k + 1, TORQUE_T_S] <= t:
+        k += 1
+    if k == last or t <= tau[k, TORQUE_T_S]:
+        return k, (tau[k, TORQUE_JOINT + 0], tau[k, TORQUE_JOINT + 1], tau[k, TORQUE_JOINT + 2], )
+    w = (t - tau[k, TORQUE_T_S]) / (tau[k + 1, TORQUE_T_S] - tau[k, TORQUE_T_S])
+    return k, (tau[k, TORQUE_JOINT + 0] + w * (tau[k + 1, TORQUE_JOINT + 0] - tau[k, TORQUE_JOINT + 0]), tau[k, TORQUE_JOINT + 1] + w * (tau[k + 1, TORQUE_JOINT + 1] - tau[k, TORQUE_JOINT + 1]), tau[k, TORQUE_JOINT + 2] + w * (tau[k + 1, TORQUE_JOINT + 2] - tau[k, TORQUE_JOINT + 2]), )
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def torques_at(tau, t, out):
+    """Array form of _torque_at: the joint torques (dyne*cm) of torque table tau at time t (s) into out."""
+    k, T = _torque_at(tau, 0, t)
+    for j in range(N_JOINTS):
+        out[j] = T[j]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -734,15 +777,18 @@ def rhs(mode, t, y, p, tau):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
-def _stop_value(mode, k, s, k1, t, P, T, L, t_f):
-    """Stop constraint k after an RK4 step of length t (s) from s."""
-    sc, kc, xc = _advance_call(mode, s, k1, t, P, T)
+def _stop_value(mode, k, s, k1, t, P, tau, seg, t0, L, t_f):
+    """Stop constraint k after an RK4 step of length t (s) from s at time t0 (s); torques from the
+    table tau, searched from its segment seg (at t0)."""
+    sc, kc, xc = _advance_call(mode, s, k1, t, P, _torque_at(tau, seg, t0 + 0.5 * t)[1],
+                               _torque_at(tau, seg, t0 + t)[1])
     return _constraints(sc, xc, L, t_f)[k]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _locate(mode, k, s, k1, h, ga, gb, P, T, L, t_f):
-    """Time in (0, h] at which stop constraint k reaches zero inside the step from s.
+def _locate(mode, k, s, k1, h, ga, gb, P, tau, seg, t0, L, t_f):
+    """Time in (0, h] at which stop constraint k reaches zero inside the step from s (at time t0, s;
+    torques from the table tau, its segment seg at t0).
 
     Bracketed by g_k(s) = ga > 0 and g_k(RK4(s, h)) = gb <= 0: Illinois (roots.illinois_*)
     on g_k along the RK4 step of variable length, to EVENT_XTOL_S or EVENT_MAXITER
@@ -753,7 +799,7 @@ def _locate(mode, k, s, k1, h, ga, gb, P, T, L, t_f):
         if roots.illinois_width(st) <= EVENT_XTOL_S:
             break
         c = roots.illinois_next(st)
-        st = roots.illinois_told(st, c, _stop_value(mode, k, s, k1, c, P, T, L, t_f))
+        st = roots.illinois_told(st, c, _stop_value(mode, k, s, k1, c, P, tau, seg, t0, L, t_f))
     return roots.illinois_root(st)
 
 
@@ -779,12 +825,13 @@ def _finite(v):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _fault(mode, s, h, P, T):
+def _fault(mode, s, h, P, T0, Tm, Te):
     """Why the RK4 step of size h (s) from the finite state tuple s gave a state or slope that is not
     finite: REASON_SINGULAR_MASS when the mass matrix solved at one of its stage states -- s, the three
     inner stages, the end point, in order, as far as they are finite -- is not positive definite
-    (AUX_MASS_OK 0.0), else REASON_NON_FINITE (the numbers overflowed). Out of line: a run calls it once."""
-    k, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    (AUX_MASS_OK 0.0), else REASON_NON_FINITE (the numbers overflowed). The joint torques at the
+    step's start, middle and end are T0, Tm, Te. Out of line: a run calls it once."""
+    k, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     if x[AUX_MASS_OK] == 0.0:
         return REASON_SINGULAR_MASS
     acc = k
@@ -799,7 +846,7 @@ def _fault(mode, s, h, P, T):
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
         if not _finite(u):
             return REASON_NON_FINITE
-        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
         if x[AUX_MASS_OK] == 0.0:
             return REASON_SINGULAR_MASS
         if stage < 3:
@@ -812,8 +859,10 @@ def _fault(mode, s, h, P, T):
 def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     """Integrate run mode `mode` from y0 with fixed RK4 step h (s) until a stop constraint fires.
 
-    Parameters: mode (MODE_*), p (PARAM_NAMES), tau joint torques (dyne*cm), t_f friction
-    torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
+    Parameters: mode (MODE_*), p (PARAM_NAMES), tau the joint torques as a table (rows: knots;
+    TORQUE_COLUMNS: time s, then each joint's torque dyne*cm; linear between knots, the end
+    values held outside it, evaluated at the RK4 stage times; one row: constant torques), t_f
+    friction torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
     t_max (s), traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
     (EVENT_LOCATED) the stop is located inside the last step by root finding, not rounded to
     the grid; EVENT_GRID_BEFORE ends on the last grid point inside the limits, EVENT_GRID_AFTER
@@ -827,11 +876,11 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     definite (_fault), else REASON_NON_FINITE. Writes the final state to y_end and OUT_FIELDS to out; returns nothing.
     """
     P = (p[0], p[1], p[2], p[3], p[4], p[5], p[6],)
-    T = (tau[0], tau[1], tau[2],)
     L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], )
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
-    k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    seg, T0 = _torque_at(tau, 0, 0.0)
+    k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
@@ -851,13 +900,17 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         nmax = int(math.ceil(t_max / h))
         reason = REASON_MAX_TIME
         for step in range(nmax):
-            sn, k1n, xn = _advance(mode, s, k1, h, P, T)
+            t0 = step * h
+            segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
+            sege, Te = _torque_at(tau, segm, t0 + h)
+            sn, k1n, xn = _advance(mode, s, k1, h, P, Tm, Te)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:
                 s = sn
                 k1 = k1n
                 g = gn
                 x = xn
+                seg = sege
                 steps = step + 1
                 t_end = steps * h
                 if nrow < rows:
@@ -866,7 +919,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 continue
             if not (_finite(sn) and _finite(xn)):
                 # the state (or what it implies) is no longer a number: the last finite state is reported
-                reason = _fault(mode, s, h, P, T)
+                reason = _fault(mode, s, h, P, _torque_at(tau, seg, t0)[1], Tm, Te)
                 t_end = step * h
                 steps = step
                 break
@@ -875,7 +928,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
             best = h
             for c in range(N_CON):
                 if gn[c] <= 0.0:
-                    tc = _locate(mode, c, s, k1, h, g[c], gn[c], P, T, L, t_f)
+                    tc = _locate(mode, c, s, k1, h, g[c], gn[c], P, tau, seg, t0, L, t_f)
                     if hit < 0 or tc < best:
                         best = tc
                         hit = c
@@ -885,7 +938,8 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 steps = step
                 break
             if event_mode == EVENT_LOCATED and best < h:
-                sn, k1n, xn = _advance_call(mode, s, k1, best, P, T)
+                sn, k1n, xn = _advance_call(mode, s, k1, best, P, _torque_at(tau, seg, t0 + 0.5 * best)[1],
+                                            _torque_at(tau, seg, t0 + best)[1])
             t_end = step * h + (best if event_mode == EVENT_LOCATED else h)
             steps = step + 1
             s = sn
@@ -943,8 +997,9 @@ def initial_states(xs_cm, ys_cm, ps, settings, y0s, status):
 def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     """Many independent runs of run mode `mode` in one call, in parallel over cases (numba prange).
 
-    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x N_JOINTS,
-    dyne*cm) and t_fs (cases, dyne*cm) is one case of run(), with the shared settings, h and
+    Row i of y0s (cases x N_STATE), ps (cases x len(PARAM_NAMES)), taus (cases x knots x
+    TORQUE_COLUMNS: each case's torque table, s and dyne*cm; a table shorter than the others
+    repeats its last row) and t_fs (cases, dyne*cm) is one case of run(), with the shared settings, h and
     t_max (s); its final state goes to y_ends[i] and its OUT_FIELDS to outs[i]. Each case runs
     the single-run kernel itself, on its own buffers, so the results equal run()'s bit for bit
     whatever the thread count. Cases are dealt round-robin to BATCH_LANES lanes (prange splits
@@ -962,10 +1017,12 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
 def _drive(T2, tau):
-    """Joint torques: T2 (dyne*cm) on every driven joint, 0 elsewhere (into tau)."""
+    """Constant joint torques into the one-row torque table tau: T2 (dyne*cm) on every driven joint,
+    0 elsewhere. (The tuner tunes a constant torque: no profile.)"""
+    tau[0, TORQUE_T_S] = 0.0
     for j in range(N_JOINTS):
-        tau[j] = 0.0
-    tau[1] = T2
+        tau[0, TORQUE_JOINT + j] = 0.0
+    tau[0, TORQUE_JOINT + 1] = T2
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -992,7 +1049,7 @@ def tune_one(mode, y0, p, t_f, settings, h, t_max, grid, tol_mm, tol_T2, maxiter
     final state of the run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly
     as run() gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
     """
-    tau = np.zeros(N_JOINTS)
+    tau = np.zeros((1, N_TORQUE))
     traj = np.empty((0, N_TRAJ))
     out = np.empty(N_OUT)
     for k in range(N_TUNE):

@@ -25,7 +25,7 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -212,7 +212,7 @@ class BatchResult:
     mode : str
         ``free`` or ``locked`` (the run kernel used).
     x_mm, y_mm, T2 : numpy.ndarray
-        The cases' inputs.
+        The cases' inputs (T2 NaN when the cases follow torque profiles).
     t_f : numpy.ndarray
         Friction torque of each case; NaN for a model (or mode) without friction.
     start_status : tuple of str
@@ -233,6 +233,8 @@ class BatchResult:
         True / False from each case's step-doubling error estimate (None: not run or not checked).
     err_time_ms, err_xtravel_mm, err_ytravel_mm : numpy.ndarray
         That estimate: |result - result at twice the step| (:mod:`beetleleg_gen.convergence`).
+    torque_profiles : dict
+        The torque profiles every case followed, by joint (``((t_ms, dyne_cm), ...)``); empty for T2.
     """
 
     model: str
@@ -254,6 +256,7 @@ class BatchResult:
     err_time_ms: np.ndarray
     err_xtravel_mm: np.ndarray
     err_ytravel_mm: np.ndarray
+    torque_profiles: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.x_mm)
@@ -270,10 +273,10 @@ class BatchResult:
         return self.reason >= 0
 
 
-def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: bool | None = None,
+def run_batch(model: str | Model, x_mm, y_mm, T2=None, t_f=None, *, frictionless: bool | None = None,
               step_ms: float | None = None, t_max_ms: float | None = None,
               params: dict | None = None, event_mode: str | None = None, limits_deg: dict | None = None,
-              progress=None, settings: RunSettings | None = None) -> BatchResult:
+              progress=None, settings: RunSettings | None = None, torque_profile: dict | None = None) -> BatchResult:
     """Run many cases of one model at once, in parallel.
 
     Parameters
@@ -282,8 +285,9 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         ``two-link`` or ``three-link``.
     x_mm, y_mm : array_like
         Body centre of mass relative to the foot, mm.
-    T2 : array_like
-        Knee torque, dyne*cm (g*cm^2/s^2), on every driven joint.
+    T2 : array_like, optional
+        Constant knee torque, dyne*cm (g*cm^2/s^2), on every driven joint. Give it or
+        ``torque_profile`` (or neither, for the spec's default profiles).
     t_f : array_like, optional
         Friction torque at the friction joint, dyne*cm (``inf``: never slips);
         default the model's (10 for the three-link model). Only for a model with
@@ -306,6 +310,10 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         Called as ``progress(done, total)`` after each chunk of cases of the first pass.
     settings : RunSettings, optional
         ``frictionless`` ... ``limits_deg`` (and ``threads``, ``check``) at once, instead of one by one.
+    torque_profile : dict, optional
+        Time-varying torques by driven joint, shared by every case: ``{"knee": [(0, 0), (20, 1400)]}``
+        (time ms, dyne*cm; :meth:`~beetleleg_gen.kernels.Model.drive`). Not with ``T2``; a driven joint
+        given no profile takes the spec's default profile.
 
     The inputs broadcast against each other (scalars repeat). Cases are run in chunks of
     about half a second each, so an interrupt is seen within that; results do not depend
@@ -327,14 +335,25 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
     s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
                       event_mode=event_mode, limits_deg=limits_deg)
     rs = s.resolve(m)
-    (xs, ys, T2s), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
+    if T2 is not None and torque_profile:
+        raise InputError("give T2 (constant torques) or torque_profile, not both")
+    if T2 is None:
+        drive = m.drive(None, torque_profile)
+        (xs, ys), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm)
+        T2s = np.full(len(xs), np.nan)
+    else:
+        drive = None
+        (xs, ys, T2s), tfs = broadcast_cases(rs, t_f, x_mm=x_mm, y_mm=y_mm, T2=T2)
+        if not m.driven and np.any(T2s != 0.0):         # a model with no driven joint refuses a torque
+            m.torques(float(T2s[T2s != 0.0][0]))
     n = len(xs)
     with threads_of(s):
         y0s, status = initial_states(m, xs, ys, dict(s.params), rs.kernel_settings)
         idx = np.flatnonzero(np.array([st == "ok" for st in status], dtype=bool))
-        taus = np.zeros((len(idx), m.n))
-        for j in m.driven:
-            taus[:, j] = T2s[idx]
+        if drive is None:
+            taus = m.interface.torque_tables(len(idx), {j: T2s[idx] for j in m.driven})
+        else:
+            taus = np.repeat(drive.table[None], len(idx), axis=0)
         r = refine(batch_runner(m, rs, np.ascontiguousarray(y0s[idx]), np.tile(rs.params, (len(idx), 1)), taus,
                                 np.ascontiguousarray(tfs[idx]), progress),
                    len(idx), rs.h_s, s.t_max_s, auto=rs.auto, check=rs.check)
@@ -358,6 +377,7 @@ def run_batch(model: str | Model, x_mm, y_mm, T2, t_f=None, *, frictionless: boo
         hold_torque_end=spread(r["hold_torque_end"]) if rs.locked else np.full(n, np.nan),
         y_end=y_end, step_ms=spread(r["step_ms"]), converged=spread(r["converged"], None, object),
         **{f: spread(r[f]) for f in ERROR_FIELDS},
+        torque_profiles={} if drive is None else dict(drive.profiles),
     )
 
 

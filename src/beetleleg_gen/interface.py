@@ -119,6 +119,55 @@ class KernelInterface:
         """The event mode's name in a settings array."""
         return self.module.EVENT_MODES[int(settings[self._setting("event_mode")])]
 
+    # -- torques --------------------------------------------------------------------------------------
+    def torque_table(self, constants: dict[int, float], profiles: dict[int, tuple] | None = None) -> np.ndarray:
+        """The kernels' torque table ``tau`` (rows: knots; ``TORQUE_COLUMNS``: time s, each joint's torque).
+
+        ``constants`` and ``profiles`` map joint indices to a constant torque (dyne*cm) or a checked
+        profile (``((t_ms, dyne_cm), ...)``, :func:`beetleleg_gen.torques.check_profile`); every other
+        joint gets 0. With no profile the table is one row at t = 0 holding the constants exactly;
+        otherwise one row per knot time of any profile, each profiled joint at its own value there
+        (:func:`beetleleg_gen.torques.profile_value`), the constants repeated.
+
+        Examples
+        --------
+        >>> from beetleleg_gen.kernels import get_model
+        >>> ifc = get_model("two-link").interface
+        >>> ifc.torque_table({1: 1450.0}).tolist()
+        [[0.0, 0.0, 1450.0]]
+        >>> ifc.torque_table({}, {1: ((0.0, 0.0), (20.0, 1400.0))}).tolist()
+        [[0.0, 0.0, 0.0], [0.02, 0.0, 1400.0]]
+        """
+        from beetleleg_gen.torques import profile_value
+
+        mod = self.module
+        profiles = profiles or {}
+        times_ms = sorted({pt[0] for pts in profiles.values() for pt in pts}) or [0.0]
+        table = np.zeros((len(times_ms), mod.N_TORQUE))
+        table[:, mod.TORQUE_T_S] = np.array(times_ms) / 1e3
+        for j, v in constants.items():
+            table[:, mod.TORQUE_JOINT + j] = v
+        for j, pts in profiles.items():
+            table[:, mod.TORQUE_JOINT + j] = profile_value(pts, times_ms)
+        return table
+
+    def torque_tables(self, n: int, constants: dict[int, np.ndarray], profiles: dict[int, tuple] | None = None
+                      ) -> np.ndarray:
+        """``n`` torque tables at once (cases x knots x ``TORQUE_COLUMNS``), for the batch kernels: a constant
+        per case for each joint of ``constants`` (arrays of ``n``, dyne*cm), the ``profiles`` shared."""
+        mod = self.module
+        base = self.torque_table({j: 0.0 for j in constants}, profiles)
+        tables = np.repeat(base[None], n, axis=0)
+        for j, v in constants.items():
+            tables[:, :, mod.TORQUE_JOINT + j] = np.asarray(v, dtype=float)[:, None]
+        return tables
+
+    def torques_of(self, table: np.ndarray, t_s: float) -> np.ndarray:
+        """The joint torques (dyne*cm) a torque table gives at time ``t_s`` (s), as the kernels evaluate it."""
+        out = np.empty(self.module.N_JOINTS)
+        self.module.torques_at(np.ascontiguousarray(table, dtype=float), float(t_s), out)
+        return out
+
     def out_buffer(self, rows: int | None = None) -> np.ndarray:
         """An ``out`` buffer for one run (``rows`` None) or ``rows`` runs, NaN-filled."""
         n = len(self.module.OUT_FIELDS)

@@ -30,7 +30,7 @@ from beetleleg_gen.generated import MODELS, VARIANTS
 from beetleleg_gen.interface import KernelInterface
 from beetleleg_gen.settings import check_finite
 
-__all__ = ["Model", "get_model", "model_names", "check_finite", "StaleKernelsError"]
+__all__ = ["Model", "Drive", "get_model", "model_names", "check_finite", "StaleKernelsError"]
 
 
 class StaleKernelsError(RuntimeError):
@@ -110,9 +110,48 @@ class Model:
             p[self.param_names.index(key)] = check_finite(key, value, positive=True)
         return p
 
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joints' names, as in the spec (``foot``, ``knee`` ...)."""
+        return self.module.JOINT_NAMES
+
+    @property
+    def default_profiles(self) -> dict[str, tuple]:
+        """The spec's default torque profiles by driven joint: ``{"knee": ((t_ms, dyne_cm), ...)}`` (often empty)."""
+        return {name: tuple(tuple(pt) for pt in pts) for name, pts in getattr(self.module, "DEFAULT_TORQUE_PROFILES", ())}
+
+    def _driven_joint(self, name, what: str) -> int:
+        """The index of driven joint ``name``; a one-line InputError for any other name."""
+        driven = ", ".join(self.joint_names[j] for j in self.driven) or "none"
+        if name not in self.joint_names:
+            raise InputError(f"{what} for unknown joint {name!r} of model {self.name}; driven joints: {driven}")
+        j = self.joint_names.index(name)
+        if j not in self.driven:
+            raise InputError(f"{what} for joint {name!r} of model {self.name}, which is {self.module.JOINT_MODES[j]}, "
+                             f"not driven: only driven joints take a torque ({driven})")
+        return j
+
     def torques(self, torque) -> np.ndarray:
-        """Joint torque vector: ``torque`` (dyne*cm) on each driven joint, 0 elsewhere."""
+        """Joint torque vector: ``torque`` (dyne*cm) on each driven joint, 0 elsewhere.
+
+        ``torque`` is one number (every driven joint), one number per driven joint in order, or a
+        dict by joint name (``{"knee": 1400}``: only driven joints; those not named get 0).
+
+        Examples
+        --------
+        >>> m = get_model("three-link")
+        >>> m.torques(1400).tolist(), m.torques({"knee": 1200}).tolist()
+        ([0.0, 1400.0, 0.0], [0.0, 1200.0, 0.0])
+        >>> m.torques({"foot": 5})
+        Traceback (most recent call last):
+        ...
+        beetleleg_gen.errors.InputError: torque for joint 'foot' of model three-link, which is free, not driven: only driven joints take a torque (knee)
+        """
         tau = np.zeros(self.n)
+        if isinstance(torque, dict):
+            for name, v in torque.items():
+                tau[self._driven_joint(name, "torque")] = check_finite(f"torque {name}", v)
+            return tau
         if not self.driven:
             given = [check_finite("torque", v) for v in np.atleast_1d(np.asarray(torque, dtype=object))]
             if any(v != 0.0 for v in given):
@@ -165,6 +204,138 @@ class Model:
             raise InputError(f"y_mm = {y:g} must be above the ground (> {floor * 10:g} mm)")
         return q
 
+    def drive(self, torque=None, profile: dict | None = None) -> "Drive":
+        """The joint torques of a run: constants and profiles by joint, and the kernels' torque table.
+
+        Parameters
+        ----------
+        torque : float, sequence or dict, optional
+            Constant torques, dyne*cm, as for :meth:`torques`.
+        profile : dict, optional
+            Piecewise-linear torque profiles by driven joint name: ``{"knee": [(0, 0), (20, 1400)]}``,
+            knots (time ms, torque dyne*cm) with increasing times, linear between them and held at the
+            end values outside (:mod:`beetleleg_gen.torques`).
+
+        Each driven joint takes the torque given for it, or its profile, or else the spec's default
+        profile (:attr:`default_profiles`); a joint given both a torque and a profile, or a driven joint
+        given neither (with no default), is refused. A joint not driven takes none.
+
+        Returns
+        -------
+        Drive
+
+        Examples
+        --------
+        >>> m = get_model("two-link")
+        >>> d = m.drive(profile={"knee": [(0, 0), (20, 1400)]})
+        >>> d.table.tolist(), d.constants, d.profiles
+        ([[0.0, 0.0, 0.0], [0.02, 0.0, 1400.0]], {}, {'knee': ((0.0, 0.0), (20.0, 1400.0))})
+        >>> m.drive(1450).table.tolist()
+        [[0.0, 0.0, 1450.0]]
+        """
+        from beetleleg_gen.torques import check_profile
+
+        profiles: dict[int, tuple] = {}
+        if profile is not None:
+            if not isinstance(profile, dict):
+                raise InputError(f"torque profile = {profile!r}: give a dict by joint name, e.g. "
+                                 "{'knee': [(0, 0), (20, 1400)]}")
+            for name, pts in profile.items():
+                profiles[self._driven_joint(name, "torque profile")] = check_profile(name, pts)
+        constants: dict[int, float] = {}
+        if torque is not None:
+            if isinstance(torque, dict):
+                named = [self._driven_joint(name, "torque") for name in torque]
+            else:
+                named = list(self.driven)
+            tau = self.torques(torque)
+            for j in named:
+                if j in profiles:
+                    raise InputError(f"joint {self.joint_names[j]!r} is given both a torque and a torque profile: "
+                                     "give one")
+                constants[j] = float(tau[j])
+        defaults = self.default_profiles
+        for j in self.driven:
+            name = self.joint_names[j]
+            if j in constants or j in profiles:
+                continue
+            if name in defaults:
+                profiles[j] = check_profile(name, defaults[name])
+                continue
+            raise InputError(f"no torque for driven joint {name!r} of model {self.name}: give a torque (--torque, "
+                             "torque=; dyne*cm) or a torque profile (--torque-profile, torque_profile=)")
+        table = self.interface.torque_table(constants, profiles)
+        return Drive(constants={self.joint_names[j]: v for j, v in sorted(constants.items())},
+                     profiles={self.joint_names[j]: pts for j, pts in sorted(profiles.items())}, table=table)
+
+    def initial_state_from(self, initial: dict, params: np.ndarray | None = None, stops: np.ndarray | None = None,
+                           held: bool = False) -> np.ndarray:
+        """The state ``[q, qdot]`` (rad, rad/s) from joint angles and rates given directly.
+
+        Parameters
+        ----------
+        initial : dict
+            Every coordinate's angle in degrees (``theta1``, ``theta2`` ...) and any rate in deg/s
+            (``dtheta1`` ...; those not given are 0).
+        params, stops
+            As for :meth:`initial_angles`: the start is checked against the joint limits of ``stops``
+            (open intervals) and must put the body above the ground.
+        held : bool
+            The friction joint is held (run mode ``locked``): its rate must be 0.
+
+        Raises
+        ------
+        InputError
+            A name that is not a coordinate or rate, a missing angle, a value that is not finite, an
+            angle outside its limits, the body at or below the ground, a held joint given a rate.
+
+        Examples
+        --------
+        >>> m = get_model("two-link")
+        >>> y0 = m.initial_state_from({"theta1": 90, "theta2": 100, "dtheta1": 180})
+        >>> [round(float(v), 6) for v in y0]
+        [1.570796, 1.745329, 3.141593, 0.0]
+        >>> m.initial_state_from({"theta1": 90})
+        Traceback (most recent call last):
+        ...
+        beetleleg_gen.errors.InputError: initial state of two-link: give every angle (degrees): missing theta2; rates dtheta1, dtheta2 (deg/s) default to 0
+        """
+        ifc = self.interface
+        coords = ifc.coordinates
+        rates = tuple("d" + c for c in coords)
+        if not isinstance(initial, dict):
+            raise InputError(f"initial = {initial!r}: give a dict of angles (degrees) and rates (deg/s) by coordinate, "
+                             f"e.g. {{'{coords[0]}': 60}}")
+        for key in initial:
+            if key not in coords + rates:
+                raise InputError(f"initial state: unknown coordinate {key!r} of model {self.name}; allowed: "
+                                 f"{', '.join(coords + rates)} (angles deg, rates deg/s)")
+        missing = [c for c in coords if c not in initial]
+        if missing:
+            raise InputError(f"initial state of {self.name}: give every angle (degrees): missing {', '.join(missing)}; "
+                             f"rates {', '.join(rates)} (deg/s) default to 0")
+        q = np.array([math.radians(check_finite(f"initial {c} (deg)", initial[c])) for c in coords])
+        qd = np.array([math.radians(check_finite(f"initial {r} (deg/s)", initial.get(r, 0.0))) for r in rates])
+        stops = self.module.DEFAULT_SETTINGS if stops is None else stops
+        for i, c in enumerate(coords):
+            lo, hi = ifc.limit(stops, c, "low"), ifc.limit(stops, c, "high")
+            if not lo < q[i] < hi:
+                raise InputError(f"initial {c} = {math.degrees(q[i]):g} deg is outside its limits "
+                                 f"({math.degrees(lo):g}, {math.degrees(hi):g}) deg")
+        if held and self.friction_joint >= 0 and qd[self.friction_joint] != 0.0:
+            r = rates[self.friction_joint]
+            raise InputError(f"initial {r} = {math.degrees(qd[self.friction_joint]):g} deg/s: joint "
+                             f"{self.joint_names[self.friction_joint]!r} is held by friction, its rate must be 0 "
+                             "(or release it: frictionless)")
+        p = self.module.DEFAULT_PARAMS if params is None else params
+        y_cm = float(self.module.body_position(q, p)[1])
+        floor = ifc.min_height_cm(stops)
+        if not y_cm > floor:
+            shown = ", ".join(f"{c} = {initial[c]:g}" for c in coords)
+            raise InputError(f"initial angles {shown} deg put the body at y = {y_cm * 10:g} mm: it must start above "
+                             f"the ground (> {floor * 10:g} mm)")
+        return np.concatenate([q, qd])
+
     def initial_angles_deg(self, x_mm: float, y_mm: float) -> list[float]:
         """:meth:`initial_angles` in degrees, as a list."""
         return [math.degrees(a) for a in self.initial_angles(x_mm, y_mm)]
@@ -205,6 +376,25 @@ class Model:
     def kernel(self, name: str):
         """A generated function by name."""
         return getattr(self.module, name)
+
+
+@dataclass(frozen=True)
+class Drive:
+    """The joint torques of a run (:meth:`Model.drive`).
+
+    Attributes
+    ----------
+    constants : dict
+        Constant torques by joint name, dyne*cm.
+    profiles : dict
+        Torque profiles by joint name: ``((t_ms, dyne_cm), ...)``.
+    table : numpy.ndarray
+        The kernels' torque table (``TORQUE_COLUMNS``: time s, each joint's torque dyne*cm).
+    """
+
+    constants: dict
+    profiles: dict
+    table: np.ndarray
 
 
 @lru_cache(maxsize=None)

@@ -30,6 +30,12 @@ Every position gets a status (:data:`TUNE_STATUS`) instead of a made-up torque:
     Refinement ran out of iterations; a run gave a non-finite ytravel. No T2
     (the closest approach is reported).
 
+The tuner tunes a **constant** torque: every run it makes holds T2 on every
+driven joint from t = 0 (a one-knot torque table). A spec's default torque
+profile (``profile_ms_torque``) is not used here, and no profile shape is scaled
+by T2: to study a profile, run it with :func:`~beetleleg_gen.simulate.simulate`
+or :func:`~beetleleg_gen.batch.run_batch` (``torque_profile=``).
+
 A run that stops at t = 0 (a constraint fails at the start, e.g. joint 3
 slips at once under a large T2) ends the scan; that torque is reported as
 ``T2_stops_at_start``. Positions without a starting pose are reported with
@@ -335,7 +341,5 @@ def _tune_at(m: Model, rs, s: TuneSettings, y0, ps, t_fs, h_s: float, progress):
 
 def _runs_at(m: Model, rs, y0, ps, t_fs, T2, h_s: float, t_max_s: float) -> dict:
     """One run per row with its T2 on the driven joints at step ``h_s`` (s), decoded."""
-    taus = np.zeros((len(y0), m.n))
-    for j in m.driven:
-        taus[:, j] = T2
+    taus = m.interface.torque_tables(len(y0), {j: np.broadcast_to(T2, (len(y0),)) for j in m.driven})
     return batch_runner(m, rs, y0, ps, taus, t_fs)(np.arange(len(y0)), h_s, t_max_s)

@@ -72,7 +72,9 @@ def test_a_singular_mass_matrix_at_the_start_stops_the_run_with_its_own_reason()
 
 
 def _kernel_run(m, y0, p, settings, tau, t_max_s=0.2, h_s=1e-4):
+    """One run kernel call with constant joint torques ``tau`` (a one-knot torque table)."""
     ifc = m.interface
+    tau = ifc.torque_table(dict(enumerate(tau)))
     out, y_end = ifc.out_buffer(), np.empty(2 * m.n)
     m.kernel("run")(ifc.mode_code("free"), y0, p, tau, math.inf, settings, h_s, t_max_s,
                     ifc.trajectory_buffer(0), y_end, out)

@@ -14,7 +14,8 @@ names
     ``TRAJ_COLUMNS``, ``STOP_REASONS``, ``SPEC_SHA256``, ``SPEC_PATH``.
 argument order
     ``run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)``,
-    ``run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs)``,
+    ``run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs)`` (``tau``: a torque table,
+    one row per knot of ``TORQUE_COLUMNS``; the bench's torques are constant: one row, :func:`torque_tables`),
     ``eval_rhs(mode, y, p, tau, dy, aux)``, ``_deriv_<mode>(u0, ..., u<2n-1>, P, T) -> (dy, aux)``
     (``P``, ``T`` tuples of the parameters and torques).
 layouts
@@ -57,7 +58,7 @@ import numpy as np
 __all__ = ["RUN_FUNCTION", "StopLimits", "StopConstraint", "KernelCall", "run_name", "batch_name", "run_kernel",
            "batch_kernel", "module_file", "spec_sha256", "spec_file", "reason_names", "default_stops",
            "located_stops", "stop_limits", "stop_constraints", "max_time_reason", "n_out", "out_layout",
-           "empty_traj", "single_calls", "batch_call", "decode_outs", "rhs_function", "aux_named", "rhs_loop"]
+           "torque_tables", "empty_traj", "single_calls", "batch_call", "decode_outs", "rhs_function", "aux_named", "rhs_loop"]
 
 #: the generated function a run calls (its name in the LLVM IR)
 RUN_FUNCTION = "run"
@@ -66,10 +67,13 @@ _OUT_READ = ("reason", "x_start_cm", "x_end_cm", "steps")
 
 
 class KernelCall(NamedTuple):
-    """A generated kernel and the run-mode code it takes as its first argument."""
+    """A generated kernel, the run-mode code it takes as its first argument, and ``tables``: the
+    function turning the bench's constant joint torques (cases x joints, dyne*cm) into the kernel's
+    torque tables (cases x 1 knot x ``TORQUE_COLUMNS``)."""
 
     fn: object
     mode: int
+    tables: object = None
 
 
 class StopLimits(NamedTuple):
@@ -117,13 +121,14 @@ def batch_name(mode: str) -> str:
 
 def run_kernel(model, mode: str) -> KernelCall:
     """``run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)`` of a model, with the mode's code."""
-    return KernelCall(model.kernel(RUN_FUNCTION), model.interface.mode_code(mode))
+    return KernelCall(model.kernel(RUN_FUNCTION), model.interface.mode_code(mode), lambda taus: torque_tables(model, taus))
 
 
 def batch_kernel(model, mode: str) -> KernelCall | None:
     """``run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs)``, or None when not generated."""
     fn = getattr(model.module, "run_batch", None)
-    return None if fn is None else KernelCall(fn, model.interface.mode_code(mode))
+    return None if fn is None else KernelCall(fn, model.interface.mode_code(mode),
+                                              lambda taus: torque_tables(model, taus))
 
 
 def module_file(model) -> str:
@@ -198,6 +203,16 @@ def out_layout(model) -> dict:
     return {name: model.module.OUT_FIELDS.index(name) for name in _OUT_READ}
 
 
+def torque_tables(model, taus) -> np.ndarray:
+    """Constant joint torques (cases x joints, dyne*cm) as the kernels' torque tables: one knot at t = 0 each
+    (cases x 1 x ``TORQUE_COLUMNS``), the torques exactly."""
+    mod = model.module
+    taus = np.atleast_2d(np.asarray(taus, dtype=float))
+    tables = np.zeros((len(taus), 1, mod.N_TORQUE))
+    tables[:, 0, mod.TORQUE_JOINT:mod.TORQUE_JOINT + mod.N_JOINTS] = taus
+    return tables
+
+
 def empty_traj(model) -> np.ndarray:
     """A trajectory array with no rows: the runs record none."""
     return np.empty((0, len(model.module.TRAJ_COLUMNS)))
@@ -213,10 +228,10 @@ def single_calls(run: KernelCall, stops, traj, n_out_: int, cases, h_s: float, t
     n = len(cases.t_fs)
     y_ends = np.empty_like(cases.y0s)
     outs = np.empty((n, n_out_))
-    args = [(cases.y0s[i], cases.ps[i], cases.taus[i], float(cases.t_fs[i]), y_ends[i], outs[i])
+    fn, mode, tables = run
+    tabs = tables(cases.taus)
+    args = [(cases.y0s[i], cases.ps[i], tabs[i], float(cases.t_fs[i]), y_ends[i], outs[i])
             for i in range(n)]
-
-    fn, mode = run
 
     def go():
         for y0, p, tau, t_f, y_end, out in args:
@@ -228,10 +243,11 @@ def batch_call(batch: KernelCall, stops, n_out_: int, cases, h_s: float, t_max: 
     """A function doing every case in one ``run_batch`` call, and its output arrays (as :func:`single_calls`)."""
     y_ends = np.empty_like(cases.y0s)
     outs = np.empty((len(cases.t_fs), n_out_))
-    fn, mode = batch
+    fn, mode, tables = batch
+    tabs = tables(cases.taus)
 
     def go():
-        fn(mode, cases.y0s, cases.ps, cases.taus, cases.t_fs, stops, h_s, t_max, y_ends, outs)
+        fn(mode, cases.y0s, cases.ps, tabs, cases.t_fs, stops, h_s, t_max, y_ends, outs)
     return go, y_ends, outs
 
 

@@ -12,7 +12,7 @@ Examples
 >>> lam = Lambdified(m, "free")
 >>> p = m.params()
 >>> dy, aux = lam.rhs(m.initial_state(6.0, 8.0, p), p, m.torques(1450.0))
->>> [round(float(v), 6) for v in aux[AUX_BODY_X_CM:AUX_BODY_Y_CM + 1]], aux[AUX_MASS_OK]
+>>> [round(float(v), 6) for v in aux[AUX_BODY_X_CM:AUX_BODY_Y_CM + 1]], float(aux[AUX_MASS_OK])
 ([0.6, 0.8], 1.0)
 >>> [c.kind for c in lam.stops]
 ['min', 'max', 'min', 'max', 'ground']

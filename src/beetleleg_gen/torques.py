@@ -1,0 +1,155 @@
+"""Joint torques of a run: constants by joint name, piecewise-linear profiles, and the kernels' torque table.
+
+A driven joint's torque is either a constant (dyne*cm) or a **profile**: a table of
+``(time ms, torque dyne*cm)`` knots, times strictly increasing, linear between knots and
+held at its end values outside the table (before the first knot the first torque, after the
+last the last). The kernels evaluate it themselves, at the RK4 stage times of every step
+(the start, the middle and the end of a step), so a profile costs nothing per step beyond
+reading its table. A constant torque is the one-knot profile, and runs bit for bit as the
+constant it is.
+
+Every joint's torque goes to the kernels as one **torque table** (``TORQUE_COLUMNS`` of the
+generated module, built by :meth:`beetleleg_gen.interface.KernelInterface.torque_table`): one
+row per knot of any joint, its time (s) then each joint's torque; a joint whose own knots are
+fewer is interpolated at the others' times (the same piecewise-linear function; the kernel's
+interpolation between those rows may differ from the joint's own in the last bits).
+
+Examples
+--------
+>>> parse_profile("0:0, 20:1400, 100:1400")
+((0.0, 0.0), (20.0, 1400.0), (100.0, 1400.0))
+>>> profile_value(((0.0, 0.0), (20.0, 1400.0)), [10.0, 50.0]).tolist()
+[700.0, 1400.0]
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from beetleleg_gen.errors import InputError
+
+__all__ = ["check_profile", "parse_profile", "read_profile_csv", "profile_from_text", "profile_value", "MAX_KNOTS"]
+
+#: most knots a profile may have (a table is read once per step; a longer one is a data file)
+MAX_KNOTS = 100_000
+
+
+def _number(what: str, v) -> float:
+    if isinstance(v, bool):
+        raise InputError(f"{what} = {v!r} is not a number")
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} = {v!r} is not a number") from None
+    if not math.isfinite(x):
+        raise InputError(f"{what} = {v!r} must be finite")
+    return x
+
+
+def check_profile(joint: str, points) -> tuple[tuple[float, float], ...]:
+    """A profile checked: ``((t_ms, torque_dyne_cm), ...)``, at least one knot, times >= 0 and increasing.
+
+    Raises
+    ------
+    InputError
+        Naming the joint and the knot: not a pair, not a finite number, a negative or
+        non-increasing time, no knot at all or more than :data:`MAX_KNOTS`.
+
+    Examples
+    --------
+    >>> check_profile("knee", [[0, 0], [20, 1400]])
+    ((0.0, 0.0), (20.0, 1400.0))
+    >>> check_profile("knee", [[0, 0], [0, 1400]])
+    Traceback (most recent call last):
+    ...
+    beetleleg_gen.errors.InputError: torque profile of knee: knot 2 at 0 ms: times must increase (the knot before is at 0 ms)
+    """
+    if isinstance(points, (str, bytes)) or not hasattr(points, "__len__"):
+        raise InputError(f"torque profile of {joint} = {points!r}: give a list of (time ms, torque dyne*cm) pairs")
+    if not 1 <= len(points) <= MAX_KNOTS:
+        raise InputError(f"torque profile of {joint} has {len(points)} knots: give 1 to {MAX_KNOTS:,} "
+                         "(time ms, torque dyne*cm) pairs")
+    out = []
+    for k, pt in enumerate(points, start=1):
+        if isinstance(pt, (str, bytes)) or not hasattr(pt, "__len__") or len(pt) != 2:
+            raise InputError(f"torque profile of {joint}: knot {k} = {pt!r} is not a (time ms, torque dyne*cm) pair")
+        t = _number(f"torque profile of {joint}: knot {k} time (ms)", pt[0])
+        v = _number(f"torque profile of {joint}: knot {k} torque (dyne*cm)", pt[1])
+        if t < 0:
+            raise InputError(f"torque profile of {joint}: knot {k} at {t:g} ms: times must be >= 0 (a run starts at 0)")
+        if out and not t > out[-1][0]:
+            raise InputError(f"torque profile of {joint}: knot {k} at {t:g} ms: times must increase "
+                             f"(the knot before is at {out[-1][0]:g} ms)")
+        out.append((t, v))
+    return tuple(out)
+
+
+def parse_profile(text: str, joint: str = "the joint") -> tuple[tuple[float, float], ...]:
+    """``"0:0,20:1400"`` (time ms : torque dyne*cm, comma-separated) as a checked profile."""
+    points = []
+    for k, item in enumerate(text.split(","), start=1):
+        t, sep, v = item.partition(":")
+        if not sep:
+            raise InputError(f"torque profile of {joint}: {item.strip()!r} (knot {k}) must be TIME_MS:TORQUE, "
+                             "e.g. 0:0,20:1400")
+        points.append((t.strip(), v.strip()))
+    return check_profile(joint, points)
+
+
+def read_profile_csv(path: str | Path, joint: str = "the joint") -> tuple[tuple[float, float], ...]:
+    """A profile from a CSV file: two columns, time (ms) and torque (dyne*cm), one knot a row.
+
+    A first row that is not numbers is a header; blank rows are skipped.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read, a row has not two columns, or the profile is not valid
+        (:func:`check_profile`), naming the file and row.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"torque profile of {joint}: cannot read {str(p)!r}: {exc.strerror or exc}") from None
+    rows = [(k, r) for k, r in enumerate(csv.reader(text.splitlines()), start=1) if any(c.strip() for c in r)]
+    if rows:
+        try:
+            [float(c) for c in rows[0][1]]
+        except ValueError:
+            rows = rows[1:]                     # a header
+    points = []
+    for k, r in rows:
+        if len(r) != 2:
+            raise InputError(f"torque profile {str(p)!r} row {k}: {','.join(r)!r} must be two columns, "
+                             "time (ms) and torque (dyne*cm)")
+        points.append((r[0].strip(), r[1].strip()))
+    if not points:
+        raise InputError(f"torque profile {str(p)!r} has no rows: give time (ms), torque (dyne*cm) per row")
+    return check_profile(f"{joint} ({p})", points)
+
+
+def profile_from_text(text: str, joint: str = "the joint") -> tuple[tuple[float, float], ...]:
+    """The CLI's form: knots ``0:0,20:1400`` when the text has a ``:``, else the name of a CSV file."""
+    return parse_profile(text, joint) if ":" in text else read_profile_csv(text, joint)
+
+
+def profile_value(points, t_ms) -> np.ndarray:
+    """A checked profile's torque (dyne*cm) at times ``t_ms`` (ms): linear between knots, the end values held.
+
+    The kernels' formula, v_k + w (v_k+1 - v_k) with w = (t - t_k) / (t_k+1 - t_k).
+    """
+    ts = np.array([p[0] for p in points])
+    vs = np.array([p[1] for p in points])
+    t = np.atleast_1d(np.asarray(t_ms, dtype=float))
+    k = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 1)
+    out = vs[k].copy()
+    inner = (k < len(ts) - 1) & (t > ts[k])
+    ki = k[inner]
+    w = (t[inner] - ts[ki]) / (ts[ki + 1] - ts[ki])
+    out[inner] = vs[ki] + w * (vs[ki + 1] - vs[ki])
+    return out
