@@ -26,7 +26,7 @@ import io
 import json
 import math
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +63,19 @@ class RunResult:
         That estimate, ms and mm (:mod:`beetleleg_gen.convergence`).
     trajectory : numpy.ndarray or None
         Rows of ``trajectory_columns`` when asked for.
+    torques_dyne_cm : dict
+        The constant torque of each driven joint given one, by joint name (``T2`` is the first
+        driven joint's, NaN when it follows a profile).
+    torque_profiles : dict
+        The torque profile of each driven joint that follows one: ``((t_ms, dyne_cm), ...)``.
+    coordinates : tuple of str
+        The coordinates' names (``theta1`` ...), in the order of ``final_state``.
+    energy_start_erg, energy_end_erg : float
+        Total mechanical energy, kinetic + potential (the generated ``energy``), at the start and
+        at the stop, erg (g*cm^2/s^2).
+
+    :meth:`to_dict` (the CLI's ``--json``) reports ``final_state`` by name: each coordinate's angle
+    (rad) and rate (rad/s), keyed ``theta1``, ``dtheta1`` ...
     """
 
     model: str
@@ -89,12 +102,23 @@ class RunResult:
     err_ytravel_mm: float = math.nan
     trajectory: np.ndarray | None = None
     trajectory_columns: tuple[str, ...] = ()
+    torques_dyne_cm: dict = field(default_factory=dict)
+    torque_profiles: dict = field(default_factory=dict)
+    coordinates: tuple[str, ...] = ()
+    energy_start_erg: float = math.nan
+    energy_end_erg: float = math.nan
 
     def to_dict(self) -> dict:
-        """JSON-ready fields (no trajectory): NaN as None (JSON null), infinities as ``"inf"``/``"-inf"``."""
+        """JSON-ready fields (no trajectory): NaN as None (JSON null), infinities as ``"inf"``/``"-inf"``;
+        ``final_state`` as a dict by coordinate (angles rad, rates ``d<coordinate>`` rad/s)."""
         d = asdict(self)
         d.pop("trajectory")
         d.pop("trajectory_columns")
+        coords = d.pop("coordinates")
+        if coords:
+            n = len(coords)
+            d["final_state"] = {**{c: d["final_state"][i] for i, c in enumerate(coords)},
+                                **{"d" + c: d["final_state"][n + i] for i, c in enumerate(coords)}}
         return _json_ready(d)
 
 
@@ -108,21 +132,25 @@ def _json_ready(v):
     return v
 
 
-def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: float | None = None,
-             *, frictionless: bool | None = None, step_ms: float | None = None,
+def simulate(model: str | Model, x_mm: float | None = None, y_mm: float | None = None, torque=None,
+             friction: float | None = None, *, frictionless: bool | None = None, step_ms: float | None = None,
              t_max_ms: float | None = None, trajectory: bool = False,
              params: dict | None = None, event_mode: str | None = None,
-             limits_deg: dict | None = None, settings: RunSettings | None = None) -> RunResult:
-    """Run one case from rest.
+             limits_deg: dict | None = None, settings: RunSettings | None = None,
+             initial: dict | None = None, torque_profile: dict | None = None) -> RunResult:
+    """Run one case: from rest with the body at a position, or from given joint angles and rates.
 
     Parameters
     ----------
     model : str or Model
         ``two-link`` or ``three-link`` (see :func:`beetleleg_gen.kernels.model_names`).
-    x_mm, y_mm : float
-        Body centre of mass relative to the foot, mm.
-    torque : float
-        Constant knee torque T2, dyne*cm (g*cm^2/s^2).
+    x_mm, y_mm : float, optional
+        Start at rest with the body's centre of mass here relative to the foot, mm. Give these
+        or ``initial``.
+    torque : float, sequence or dict, optional
+        Constant torque, dyne*cm (g*cm^2/s^2): one number for every driven joint (the knee T2),
+        or by joint name, ``{"knee": 1400}`` (:meth:`~beetleleg_gen.kernels.Model.torques`). A
+        joint that is not driven takes none.
     friction : float, optional
         Friction torque t_f at the joint held by friction, dyne*cm (``inf``:
         never slips). Default: the spec's (10 for the three-link model).
@@ -146,6 +174,16 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     settings : RunSettings, optional
         All of ``frictionless`` ... ``limits_deg`` at once (then give none of them separately;
         ``friction``, this run's t_f, may still be given).
+    initial : dict, optional
+        Start from these joint angles, **degrees**, and rates, **deg/s**, by coordinate:
+        ``{"theta1": 60, "theta2": 120, "dtheta1": 10}`` -- every angle, rates default 0 (a joint
+        held by friction must have rate 0); checked against the joint limits and the ground like
+        a body position (:meth:`~beetleleg_gen.kernels.Model.initial_state_from`).
+    torque_profile : dict, optional
+        Time-varying torques by driven joint: ``{"knee": [(0, 0), (20, 1400), (100, 1400)]}``, knots
+        (time ms, torque dyne*cm), linear between them and held at the end values outside; the
+        kernels evaluate it at every RK4 stage (:mod:`beetleleg_gen.torques`). A driven joint given
+        neither a torque nor a profile takes the spec's default profile, if it has one.
 
     Returns
     -------
@@ -154,15 +192,33 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     Raises
     ------
     InputError
-        Bad input: out-of-reach position, NaN, a non-positive step, ...
+        Bad input: out-of-reach position, NaN, a non-positive step, a start given both ways or
+        neither, a torque for a joint that is not driven, ...
+
+    Examples
+    --------
+    >>> r = simulate("two-link", initial={"theta1": 124.47, "theta2": 52.77}, torque={"knee": 1450})
+    >>> r.stop_reason, round(r.x_mm, 2), round(r.y_mm, 2)
+    ('theta2_max', 6.0, 8.0)
+    >>> r = simulate("two-link", 6, 8, torque_profile={"knee": [(0, 0), (10, 1450)]})
+    >>> r.stop_reason, r.T2, r.torque_profiles
+    ('theta2_max', nan, {'knee': ((0.0, 0.0), (10.0, 1450.0))})
     """
     m = model if isinstance(model, Model) else get_model(model)
     s = settings_from(settings, frictionless=frictionless, step_ms=step_ms, t_max_ms=t_max_ms, params=params,
                       event_mode=event_mode, limits_deg=limits_deg)
     rs = (s if friction is None else s.replace(friction=friction)).resolve(m)
     ifc = m.interface
-    tau = m.torques(torque)
-    y0 = m.initial_state(x_mm, y_mm, rs.params, rs.kernel_settings)
+    drive = m.drive(torque, torque_profile)
+    tau = drive.table
+    if initial is not None:
+        if x_mm is not None or y_mm is not None:
+            raise InputError("give the start as a body position (x_mm, y_mm) or as joint angles (initial), not both")
+        y0 = m.initial_state_from(initial, rs.params, rs.kernel_settings, held=rs.locked)
+    elif x_mm is None or y_mm is None:
+        raise InputError("give the start: a body position (x_mm and y_mm) or joint angles (initial)")
+    else:
+        y0 = m.initial_state(x_mm, y_mm, rs.params, rs.kernel_settings)
     s = rs.settings
     kernel = m.kernel("run")
 
@@ -187,11 +243,19 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
     v = m.kernel("body_velocity")(y_end, rs.params)
     reason = m.stop_reasons[int(r["reason"][0])]
     converged = r["converged"][0]
+    if initial is None:
+        x_mm, y_mm = float(x_mm), float(y_mm)
+    else:
+        x_mm, y_mm = float(r["x_start_cm"][0]) * 10.0, float(r["y_start_cm"][0]) * 10.0
+    first = m.joint_names[m.driven[0]] if m.driven else None
+    T2 = drive.constants.get(first, math.nan) if first else 0.0
     if not r["failed"][0]:          # a failed run (non_finite, singular_mass) says so by its stop reason
-        warn_not_converged(f"simulate {m.name} ({float(x_mm):g}, {float(y_mm):g}) mm, T2 = {float(np.max(tau)):g}",
-                           [converged], r["step_ms"])
+        torque_text = (f"T2 = {max(drive.constants.values()):g}" if drive.constants and not drive.profiles
+                       else "torque profile " + ", ".join(drive.profiles) if drive.profiles else "no torque")
+        warn_not_converged(f"simulate {m.name} ({x_mm:g}, {y_mm:g}) mm, {torque_text}", [converged], r["step_ms"])
+    energy = m.kernel("energy")
     return RunResult(
-        model=m.name, x_mm=float(x_mm), y_mm=float(y_mm), T2=float(tau[m.driven[0]]) if m.driven else 0.0,
+        model=m.name, x_mm=x_mm, y_mm=y_mm, T2=T2,
         t_f=float(rs.t_f) if rs.locked else None, frictionless=bool(s.frictionless),
         step_ms=float(r["step_ms"][0]), event_mode=s.event_mode, time_ms=float(r["time_ms"][0]),
         xtravel_mm=float(r["xtravel_mm"][0]), ytravel_mm=float(r["ytravel_mm"][0]),
@@ -203,6 +267,9 @@ def simulate(model: str | Model, x_mm: float, y_mm: float, torque, friction: flo
         hold_torque_end=float(r["hold_torque_end"][0]) if rs.locked else None,
         converged=converged, **{f: float(r[f][0]) for f in ERROR_FIELDS},
         trajectory=traj, trajectory_columns=tuple(m.module.TRAJ_COLUMNS) if trajectory else (),
+        torques_dyne_cm=dict(drive.constants), torque_profiles=dict(drive.profiles),
+        coordinates=tuple(ifc.coordinates),
+        energy_start_erg=float(energy(y0, rs.params)), energy_end_erg=float(energy(y_end, rs.params)),
     )
 
 
@@ -262,9 +329,23 @@ def build_parser() -> ArgumentParser:
     )
     ap.add_argument("--model", required=True, choices=model_names(include_variants=True),
                     help="which model (three-link-printed: the mass placement of the thesis's printed coefficients)")
-    ap.add_argument("--x-mm", type=float, required=True, help="body centre of mass, mm forward of the foot")
-    ap.add_argument("--y-mm", type=float, required=True, help="body centre of mass, mm above the foot")
-    ap.add_argument("--torque", type=float, required=True, help="knee torque T2, dyne*cm (g*cm^2/s^2)")
+    ap.add_argument("--x-mm", type=float, default=None,
+                    help="start at rest with the body centre of mass this far forward of the foot, mm "
+                         "(with --y-mm; or give --initial)")
+    ap.add_argument("--y-mm", type=float, default=None, help="... and this far above the foot, mm")
+    ap.add_argument("--initial", action="append", default=[], metavar="theta1=DEG,...,dtheta1=DEG/S",
+                    help="start from joint angles instead of --x-mm/--y-mm: every angle in degrees, rates "
+                         "d<coordinate> in deg/s (default 0), e.g. theta1=60,theta2=120; checked against the "
+                         "joint limits and the ground; repeatable")
+    ap.add_argument("--torque", action="append", default=[], metavar="DYNE_CM|JOINT=DYNE_CM,...",
+                    help="constant torque, dyne*cm (g*cm^2/s^2): one number for every driven joint (the knee "
+                         "T2), or by joint name, e.g. knee=1400 (several comma-separated or repeated; only "
+                         "driven joints)")
+    ap.add_argument("--torque-profile", action="append", default=[], metavar="JOINT=T_MS:DYNE_CM,...|JOINT=FILE.csv",
+                    help="a time-varying torque on a driven joint: knots time (ms) : torque (dyne*cm), e.g. "
+                         "knee=0:0,20:1400,100:1400, or a CSV file of two columns (time ms, torque dyne*cm); "
+                         "linear between knots, the end values held outside them, evaluated at every RK4 "
+                         "stage; repeatable, one joint each. Default: the spec's profile, if any")
     ap.add_argument("--friction", type=float, default=None,
                     help="friction torque t_f at joint 3, dyne*cm ('inf': never slips; default 10)")
     ap.add_argument("--frictionless", action="store_true",
@@ -288,30 +369,95 @@ def build_parser() -> ArgumentParser:
     return ap
 
 
+def _parse_named(option: str, texts, what: str) -> dict[str, str]:
+    """``NAME=VALUE[,NAME=VALUE...]`` from each of ``texts`` (repeated options) -> {name: value text}."""
+    out: dict[str, str] = {}
+    for text in texts:
+        for item in text.split(","):
+            name, sep, value = item.partition("=")
+            name = name.strip()
+            if not sep or not name:
+                raise InputError(f"{option} {text!r}: {item.strip()!r} must be NAME=VALUE ({what})")
+            if name in out:
+                raise InputError(f"{option}: {name} is given twice")
+            out[name] = value.strip()
+    return out
+
+
+def parse_initial(texts) -> dict[str, float] | None:
+    """``--initial theta1=60,theta2=120,dtheta1=10`` -> {"theta1": 60.0, ...} (deg, deg/s); None when not given."""
+    if not texts:
+        return None
+    return {k: check_finite(f"--initial {k}", v) for k, v in
+            _parse_named("--initial", texts, "an angle in degrees or a rate in deg/s, e.g. theta1=60").items()}
+
+
+def parse_torque(texts):
+    """``--torque`` values: None (not given), one number (every driven joint) or {joint: dyne*cm}."""
+    if not texts:
+        return None
+    if len(texts) == 1 and "=" not in texts[0]:
+        return check_finite("--torque", texts[0])
+    if any("=" not in t for t in texts):
+        bare = next(t for t in texts if "=" not in t)
+        raise InputError(f"--torque {bare!r}: one number means every driven joint; give it alone, or name each "
+                         "joint (e.g. knee=1400)")
+    return {k: check_finite(f"--torque {k}", v) for k, v in
+            _parse_named("--torque", texts, "a joint name and a torque in dyne*cm, e.g. knee=1400").items()}
+
+
+def parse_profiles(texts) -> dict | None:
+    """``--torque-profile knee=0:0,20:1400`` or ``knee=FILE.csv`` (repeatable, one joint each) -> {joint: knots}."""
+    from beetleleg_gen.torques import profile_from_text
+
+    out: dict = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        name = name.strip()
+        if not sep or not name or not value.strip():
+            raise InputError(f"--torque-profile {text!r} must be JOINT=T_MS:DYNE_CM,... or JOINT=FILE.csv, "
+                             "e.g. knee=0:0,20:1400")
+        if name in out:
+            raise InputError(f"--torque-profile: joint {name} is given twice")
+        out[name] = profile_from_text(value.strip(), name)
+    return out or None
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    initial = parse_initial(args.initial)
+    if initial is not None and (args.x_mm is not None or args.y_mm is not None):
+        raise InputError("give the start either as --x-mm and --y-mm or as --initial, not both")
+    if initial is None and (args.x_mm is None or args.y_mm is None):
+        raise InputError("give the start: --x-mm and --y-mm (the body's position, mm), or --initial "
+                         "theta1=DEG,... (every joint angle)")
+    torque = parse_torque(args.torque)
+    profiles = parse_profiles(args.torque_profile)
     params = dict(_parse_param(t) for t in args.param)
     limits: dict = {}
     for name, (lo, hi) in map(_parse_limit, args.limit):    # a repeated joint: later sides given win
         old_lo, old_hi = limits.get(name, (None, None))
         limits[name] = (old_lo if lo is None else lo, old_hi if hi is None else hi)
-    r = simulate(args.model, args.x_mm, args.y_mm, args.torque, args.friction,
+    r = simulate(args.model, args.x_mm, args.y_mm, torque, args.friction,
                  frictionless=args.frictionless, step_ms=args.step_ms, t_max_ms=args.t_max_ms,
                  trajectory=bool(args.trajectory), params=params, event_mode=args.event,
-                 limits_deg=limits or None)
+                 limits_deg=limits or None, initial=initial, torque_profile=profiles)
     if args.trajectory:
         write_trajectory_csv(r, args.trajectory)
     if args.json:
         print(json.dumps(r.to_dict(), sort_keys=True, allow_nan=False))
     else:
         tf = "" if r.t_f is None else f", t_f = {r.t_f:g}"
-        print(f"{r.model} from ({r.x_mm:g}, {r.y_mm:g}) mm, T2 = {r.T2:g} dyne*cm{tf}, h = {r.step_ms:g} ms")
+        drive = ", ".join([f"{j} = {v:g} dyne*cm" for j, v in r.torques_dyne_cm.items()]
+                          + [f"{j} profile of {len(pts)} knots" for j, pts in r.torque_profiles.items()]) or "no torque"
+        print(f"{r.model} from ({r.x_mm:g}, {r.y_mm:g}) mm, {drive}{tf}, h = {r.step_ms:g} ms")
         print(f"  stop reason     {r.stop_reason}")
         print(f"  time of travel  {r.time_ms:.3f} ms")
         print(f"  xtravel         {r.xtravel_mm:.4f} mm")
         print(f"  ytravel         {r.ytravel_mm:.4f} mm")
         print("  angles (deg)    " + ", ".join(f"{a:.2f}" for a in r.initial_angles_deg)
               + " -> " + ", ".join(f"{a:.2f}" for a in r.final_angles_deg))
+        print(f"  energy (erg)    {r.energy_start_erg:.6g} -> {r.energy_end_erg:.6g} (kinetic + potential)")
         if r.converged is not None:
             print(f"  converged       {'yes' if r.converged else 'NO'} (step-doubling error {r.err_time_ms:.2g} ms, "
                   f"{r.err_xtravel_mm:.2g} / {r.err_ytravel_mm:.2g} mm)")
