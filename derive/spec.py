@@ -504,6 +504,11 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     if sum(j.mode == "friction" for j in joints) > 1:
         raise _fail(path, "at most one joint may have mode = 'friction'")
     _unique(path, "joint name", [j.name for j in joints])
+    upper = [j.name.upper() for j in joints]      # the torque table's constants: TORQUE_KNEE_DYNE_CM
+    for k, joint_upper in enumerate(upper):
+        if joint_upper in upper[:k]:
+            raise _fail(path, f"joint names {joints[upper.index(joint_upper)].name!r} and {joints[k].name!r} differ "
+                              "only in case: they would name the same constant (TORQUE_<JOINT>_DYNE_CM)")
     _unique(path, "coordinate", [j.coordinate for j in joints])
     coordinates = {j.coordinate for j in joints}
     for i, j in enumerate(joints):

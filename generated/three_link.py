@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 cdc8d9d9dadfbb6af80438f6a9150a4857496b5e7745c4815fbdd6e58eef576a (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 08467c83f9852575a8b596fbd4965c354a89212ac9927a3c65f215b525c90aa0 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'cdc8d9d9dadfbb6af80438f6a9150a4857496b5e7745c4815fbdd6e58eef576a'
+INPUTS_SHA256 = '08467c83f9852575a8b596fbd4965c354a89212ac9927a3c65f215b525c90aa0'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -861,7 +861,8 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
     Parameters: mode (MODE_*), p (PARAM_NAMES), tau the joint torques as a table (rows: knots;
     TORQUE_COLUMNS: time s, then each joint's torque dyne*cm; linear between knots, the end
-    values held outside it, evaluated at the RK4 stage times; one row: constant torques), t_f
+    values held outside it, evaluated at the RK4 stage times; at least one row, times increasing;
+    one row: constant torques), t_f
     friction torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
     t_max (s), traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
     (EVENT_LOCATED) the stop is located inside the last step by root finding, not rounded to
@@ -880,6 +881,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
     seg, T0 = _torque_at(tau, 0, 0.0)
+    varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
@@ -901,8 +903,13 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         reason = REASON_MAX_TIME
         for step in range(nmax):
             t0 = step * h
-            segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
-            sege, Te = _torque_at(tau, segm, t0 + h)
+            if varying:
+                segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
+                sege, Te = _torque_at(tau, segm, t0 + h)
+            else:
+                Tm = T0
+                Te = T0
+                sege = seg
             sn, k1n, xn = _advance(mode, s, k1, h, P, Tm, Te)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 cd667210fcc2883f5e7bcd8cfa0f4f63edbd62de53d2466e5e3460229b0cb8ea (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 ec023679d5562b2b9981eaa9c70203accc701ae9146632502e230214bdad9f6f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'cd667210fcc2883f5e7bcd8cfa0f4f63edbd62de53d2466e5e3460229b0cb8ea'
+INPUTS_SHA256 = 'ec023679d5562b2b9981eaa9c70203accc701ae9146632502e230214bdad9f6f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -862,7 +862,8 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
     Parameters: mode (MODE_*), p (PARAM_NAMES), tau the joint torques as a table (rows: knots;
     TORQUE_COLUMNS: time s, then each joint's torque dyne*cm; linear between knots, the end
-    values held outside it, evaluated at the RK4 stage times; one row: constant torques), t_f
+    values held outside it, evaluated at the RK4 stage times; at least one row, times increasing;
+    one row: constant torques), t_f
     friction torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
     t_max (s), traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
     (EVENT_LOCATED) the stop is located inside the last step by root finding, not rounded to
@@ -881,6 +882,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5],)
     seg, T0 = _torque_at(tau, 0, 0.0)
+    varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
@@ -902,8 +904,13 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         reason = REASON_MAX_TIME
         for step in range(nmax):
             t0 = step * h
-            segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
-            sege, Te = _torque_at(tau, segm, t0 + h)
+            if varying:
+                segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
+                sege, Te = _torque_at(tau, segm, t0 + h)
+            else:
+                Tm = T0
+                Te = T0
+                sege = seg
             sn, k1n, xn = _advance(mode, s, k1, h, P, Tm, Te)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0:

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 daef207610937be04ade7877fbd5c75b56da961bfc0020ecb42bf91a211c2db2 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 d7a3b06319e6222f33cef4f76c26c55c408328d049307d3a194f7537d950f993 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'daef207610937be04ade7877fbd5c75b56da961bfc0020ecb42bf91a211c2db2'
+INPUTS_SHA256 = 'd7a3b06319e6222f33cef4f76c26c55c408328d049307d3a194f7537d950f993'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -603,7 +603,8 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
 
     Parameters: mode (MODE_*), p (PARAM_NAMES), tau the joint torques as a table (rows: knots;
     TORQUE_COLUMNS: time s, then each joint's torque dyne*cm; linear between knots, the end
-    values held outside it, evaluated at the RK4 stage times; one row: constant torques), t_f
+    values held outside it, evaluated at the RK4 stage times; at least one row, times increasing;
+    one row: constant torques), t_f
     friction torque (dyne*cm; inf never slips), settings (SETTINGS_FIELDS: rad, cm, event mode), h and
     t_max (s), traj (rows x TRAJ_COLUMNS, or 0 rows for none). With the default event mode
     (EVENT_LOCATED) the stop is located inside the last step by root finding, not rounded to
@@ -622,6 +623,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3],)
     seg, T0 = _torque_at(tau, 0, 0.0)
+    varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
     g = _constraints(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
@@ -643,8 +645,13 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         reason = REASON_MAX_TIME
         for step in range(nmax):
             t0 = step * h
-            segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
-            sege, Te = _torque_at(tau, segm, t0 + h)
+            if varying:
+                segm, Tm = _torque_at(tau, seg, t0 + 0.5 * h)
+                sege, Te = _torque_at(tau, segm, t0 + h)
+            else:
+                Tm = T0
+                Te = T0
+                sege = seg
             sn, k1n, xn = _advance(mode, s, k1, h, P, Tm, Te)
             gn = _constraints(sn, xn, L, t_f)
             if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0:

@@ -40,6 +40,7 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
             simulate(name, 6.0, 8.0, 0.0, frictionless=True)
         warm_up([name])
         m.kernel("energy")(m.initial_state(6.0, 8.0), m.params())
+        m.interface.torques_of(m.drive(1400.0 if m.driven else None).table, 0.0)
         for kinematics in ("body_position", "joint_positions"):       # body_velocity: in simulate
             m.kernel(kinematics)(m.initial_angles(6.0, 8.0), m.params())
         took[name] = time.perf_counter() - t0

@@ -196,6 +196,8 @@ def test_a_spec_may_give_a_driven_joint_a_default_profile_and_checks_it():
         with pytest.raises(SpecError) as err:
             parse_spec(PROFILED.replace("[[0, 0], [10, 1450]]", bad), "bad.toml")
         assert needle in str(err.value) and "\n" not in str(err.value) and str(err.value).startswith("bad.toml")
+    with pytest.raises(SpecError, match="joint names 'foot' and 'Foot' differ only in case"):
+        parse_spec(TWO.replace('name = "knee"', 'name = "Foot"'), "bad.toml")
     free = TWO.replace('mode = "free"              # no muscle at the foot', 'mode = "free"\nprofile_ms_torque = [[0, 1]]')
     with pytest.raises(SpecError, match="only allowed on a joint with mode = 'driven'"):
         parse_spec(free, "bad.toml")
