@@ -1,8 +1,10 @@
 """Single runs: from a body position and a knee torque to the thesis's table quantities.
 
-A run starts from rest with the body at (x, y) mm from the foot, applies a
-constant torque T2 at the knee, integrates with fixed-step RK4 and stops when
-a constraint fires -- a joint angle leaves its limits, the body reaches the
+A run starts from rest with the body at (x, y) mm from the foot (or from joint
+angles and rates given directly, ``initial=``), applies a constant torque T2 at
+the knee (or torques by joint name, or piecewise-linear torque profiles in time,
+``torque_profile=``), integrates with fixed-step RK4 and stops when a
+constraint fires -- a joint angle leaves its limits, the body reaches the
 ground, or (three-link) the torque needed to hold joint 3 exceeds the friction
 torque t_f. The stop is located inside the last step. Reported as in the
 thesis (ch. 2.3): time of travel (ms), xtravel and ytravel (mm) of the body's
@@ -11,6 +13,7 @@ centre of mass.
 Command line::
 
     python -m beetleleg_gen.simulate --model two-link --x-mm 6 --y-mm 8 --torque 1450 --json
+    python -m beetleleg_gen.simulate --model three-link --initial theta1=130,theta2=45,theta3=60 --torque-profile knee=0:0,20:1400,100:1400
 
 Examples
 --------
@@ -324,8 +327,13 @@ def _parse_limit(text: str) -> tuple[str, tuple[float, float]]:
 def build_parser() -> ArgumentParser:
     ap = ArgumentParser(
         prog="python -m beetleleg_gen.simulate",
-        description="Run one case of a leg model from rest and report the thesis's table quantities "
-                    "(time of travel, xtravel, ytravel).",
+        description="Run one case of a leg model -- from rest with the body at a position, or from given joint "
+                    "angles and rates -- and report the thesis's table quantities (time of travel, xtravel, "
+                    "ytravel).",
+        epilog="Exit status: 0 a result (a given --step-ms too coarse to converge is kept, with one warning "
+               "line on stderr); 1 the run diverged (stop reason non_finite) or its mass matrix became "
+               "singular (singular_mass): one line on stderr, the result (JSON with --json) still printed; "
+               "2 bad input: one line on stderr, nothing run.",
     )
     ap.add_argument("--model", required=True, choices=model_names(include_variants=True),
                     help="which model (three-link-printed: the mass placement of the thesis's printed coefficients)")
