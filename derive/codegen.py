@@ -194,8 +194,9 @@ class _Emitter:
 
     def solve(self, size: int, matrix_names, rhs_names, out_names):
         """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals,
-        guarded: ``mass_ok`` is 1.0 when every pivot of the elimination exceeds ``MASS_PIVOT_RTOL``
-        times its diagonal entry (A positive definite to rounding), else 0.0 and every x is NaN.
+        guarded: ``mass_ok`` is 0.0 and every x NaN when a pivot of the elimination is not above
+        ``MASS_PIVOT_RTOL`` times its diagonal entry (A not positive definite to rounding), else 1.0
+        (also when A holds a NaN: that is a state gone non-finite, not a singular matrix).
 
         The pivots are the elimination's own subexpressions (one common-subexpression pass over the
         solution and the pivots), so the solution's arithmetic is that of the unguarded solve, bit for bit.
@@ -210,11 +211,11 @@ class _Emitter:
         sol, piv = reduced[:size], reduced[size:]
         lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
         lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, sol)]
-        tests = [f"({self.printer.doprint(piv[0])} > 0.0)"]
-        tests += [f"({self.printer.doprint(piv[k])} > MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
-        lines.append(f"mass_pd = {' & '.join(tests)}")
-        lines.append("mass_ok = 1.0 if mass_pd else 0.0")
-        lines += [f"{nm} = {nm} if mass_pd else math.nan" for nm in out_names]
+        tests = [f"({self.printer.doprint(piv[0])} <= 0.0)"]
+        tests += [f"({self.printer.doprint(piv[k])} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_bad = {' | '.join(tests)}")
+        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
+        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
         ops = sp.count_ops([e for _, e in repl] + list(sol), visual=True)
         return lines, _ops_text(ops)
 
@@ -347,6 +348,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "n": n,
         "n_state": ns,
         "n_aux": len(AUX_FIELDS),
+        "aux_fields": AUX_FIELDS,
         "n_params": len(ch.params),
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 d7a3b06319e6222f33cef4f76c26c55c408328d049307d3a194f7537d950f993 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 12ac2b6685c9b952deb7014ab152baf3a4ba687f9385af6f910cee8b93b28a5c (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'd7a3b06319e6222f33cef4f76c26c55c408328d049307d3a194f7537d950f993'
+INPUTS_SHA256 = '12ac2b6685c9b952deb7014ab152baf3a4ba687f9385af6f910cee8b93b28a5c'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -359,10 +359,10 @@ def _deriv_free(u0, u1, u2, u3, P, T):
     z2 = (-M01*b0*z0 + b1)/z1
     a0 = z0*(-M01*z2 + b0)
     a1 = z2
-    mass_pd = (M00 > 0.0) & (z1 > MASS_PIVOT_RTOL*M11)
-    mass_ok = 1.0 if mass_pd else 0.0
-    a0 = a0 if mass_pd else math.nan
-    a1 = a1 if mass_pd else math.nan
+    mass_bad = (M00 <= 0.0) | (z1 <= MASS_PIVOT_RTOL*M11)
+    mass_ok = 0.0 if mass_bad else 1.0
+    a0 = math.nan if mass_bad else a0
+    a1 = math.nan if mass_bad else a1
     return (u2, u3, a0, a1), (0.0, bx, by, mass_ok)
 
 
@@ -413,12 +413,15 @@ def _advance(mode, s, k1, h, P, Tm, Te):
     s + h/6 (k1 + 2 k2 + 2 k3 + k4), take turns at one call of the right-hand side:
     numba types and lowers one inlined copy of it per run mode, not four. The joint torques
     are Tm at the step's middle (k2, k3) and Te at its end (k4 and the end point's slope);
-    k1 was taken with the torques at its start.
+    k1 was taken with the torques at its start. The aux returned is the end point's, its
+    mass_ok the smallest of the four stages' (0.0: the mass matrix at a stage was not positive
+    definite).
     """
     acc = k1
     k = k1
     u = s
     x = (0.0, 0.0, 0.0, 0.0, )
+    ok = 1.0
     h6 = h / 6.0
     for stage in range(4):
         if stage < 3:
@@ -427,10 +430,11 @@ def _advance(mode, s, k1, h, P, Tm, Te):
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], )
         k, x = _deriv(mode, u[0], u[1], u[2], u[3], P, Tm if stage < 2 else Te)
+        ok = min(ok, x[AUX_MASS_OK])
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], )
-    return u, k, x
+    return u, k, (x[AUX_HOLD_TORQUE], x[AUX_BODY_X_CM], x[AUX_BODY_Y_CM], ok, )
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -443,6 +447,7 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
     k = k1
     u = s
     x = (0.0, 0.0, 0.0, 0.0, )
+    ok = 1.0
     h6 = h / 6.0
     for stage in range(4):
         if stage < 3:
@@ -451,10 +456,11 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], )
         k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], P, Tm if stage < 2 else Te)
+        ok = min(ok, x[AUX_MASS_OK])
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], )
-    return u, k, x
+    return u, k, (x[AUX_HOLD_TORQUE], x[AUX_BODY_X_CM], x[AUX_BODY_Y_CM], ok, )
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -483,13 +489,14 @@ def rk4_step(mode, y, h, p, tau):
     return out
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _torque_at(tau, k, t):
     """(segment, joint torques) at time t (s) of the torque table tau (rows: knots, TORQUE_COLUMNS).
 
     Linear between knots, the end values held outside the table; the search starts from segment k
     (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
-    constant: its values are returned as they are, bit for bit.
+    constant: its values are returned as they are, bit for bit. Out of line (not inlined in the
+    step loop: +1 s of cold compile); a run with a constant table calls it once, at its start.
     """
     last = tau.shape[0] - 1
     while k < last and tau[k + 1, TORQUE_T_S] <= t:
@@ -567,33 +574,16 @@ def _finite(v):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _fault(mode, s, h, P, T0, Tm, Te):
-    """Why the RK4 step of size h (s) from the finite state tuple s gave a state or slope that is not
-    finite: REASON_SINGULAR_MASS when the mass matrix solved at one of its stage states -- s, the three
-    inner stages, the end point, in order, as far as they are finite -- is not positive definite
-    (AUX_MASS_OK 0.0), else REASON_NON_FINITE (the numbers overflowed). The joint torques at the
-    step's start, middle and end are T0, Tm, Te. Out of line: a run calls it once."""
+def _fault(mode, s, k1, h, P, T0, Tm, Te):
+    """Why the RK4 step of size h (s) from the finite state tuple s (slope k1) gave a state or slope
+    that is not finite: REASON_SINGULAR_MASS when the mass matrix solved at s or at one of the
+    step's stages is not positive definite (AUX_MASS_OK 0.0 there; the stages' smallest comes with
+    the step), else REASON_NON_FINITE (the numbers overflowed). The joint torques at the step's
+    start, middle and end are T0, Tm, Te. Out of line: a run calls it once."""
     k, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
-    if x[AUX_MASS_OK] == 0.0:
+    sn, kn, xn = _advance_call(mode, s, k1, h, P, Tm, Te)
+    if x[AUX_MASS_OK] == 0.0 or xn[AUX_MASS_OK] == 0.0:
         return REASON_SINGULAR_MASS
-    acc = k
-    h6 = h / 6.0
-    for stage in range(4):
-        if not _finite(k):
-            return REASON_NON_FINITE
-        if stage < 3:
-            ch = (1.0 if stage == 2 else 0.5) * h
-            u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], )
-        else:
-            u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], )
-        if not _finite(u):
-            return REASON_NON_FINITE
-        k, x = _deriv_call(mode, u[0], u[1], u[2], u[3], P, Tm if stage < 2 else Te)
-        if x[AUX_MASS_OK] == 0.0:
-            return REASON_SINGULAR_MASS
-        if stage < 3:
-            w = 1.0 if stage == 2 else 2.0
-            acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], )
     return REASON_NON_FINITE
 
 
@@ -668,7 +658,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 continue
             if not (_finite(sn) and _finite(xn)):
                 # the state (or what it implies) is no longer a number: the last finite state is reported
-                reason = _fault(mode, s, h, P, _torque_at(tau, seg, t0)[1], Tm, Te)
+                reason = _fault(mode, s, k1, h, P, _torque_at(tau, seg, t0)[1], Tm, Te)
                 t_end = step * h
                 steps = step
                 break
