@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 12ac2b6685c9b952deb7014ab152baf3a4ba687f9385af6f910cee8b93b28a5c (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 36e11c6c1d1400f7f41f7d6359b9e177ff68cc941517f16854cc145447d66a35 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '12ac2b6685c9b952deb7014ab152baf3a4ba687f9385af6f910cee8b93b28a5c'
+INPUTS_SHA256 = '36e11c6c1d1400f7f41f7d6359b9e177ff68cc941517f16854cc145447d66a35'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
@@ -413,15 +413,12 @@ def _advance(mode, s, k1, h, P, Tm, Te):
     s + h/6 (k1 + 2 k2 + 2 k3 + k4), take turns at one call of the right-hand side:
     numba types and lowers one inlined copy of it per run mode, not four. The joint torques
     are Tm at the step's middle (k2, k3) and Te at its end (k4 and the end point's slope);
-    k1 was taken with the torques at its start. The aux returned is the end point's, its
-    mass_ok the smallest of the four stages' (0.0: the mass matrix at a stage was not positive
-    definite).
+    k1 was taken with the torques at its start. The aux returned is the end point's.
     """
     acc = k1
     k = k1
     u = s
     x = (0.0, 0.0, 0.0, 0.0, )
-    ok = 1.0
     h6 = h / 6.0
     for stage in range(4):
         if stage < 3:
@@ -430,11 +427,11 @@ def _advance(mode, s, k1, h, P, Tm, Te):
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], )
         k, x = _deriv(mode, u[0], u[1], u[2], u[3], P, Tm if stage < 2 else Te)
-        ok = min(ok, x[AUX_MASS_OK])
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], )
-    return u, k, (x[AUX_HOLD_TORQUE], x[AUX_BODY_X_CM], x[AUX_BODY_Y_CM], ok, )
+    return u, k, x
+
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -442,7 +439,9 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
     """_advance out of line, its slopes by _deriv_call: for the paths a run takes once (the root finder,
     the located stop), so that only the step loop carries inlined right-hand sides (same arithmetic,
     same bits). Rendered from the same macro as _advance: calling _advance here instead would inline
-    a copy of the right-hand side per run mode into it too, +0.9 s of cold compile (three-link)."""
+    a copy of the right-hand side per run mode into it too, +0.9 s of cold compile (three-link).
+    Its aux's mass_ok is the smallest of the four stages' (0.0: the mass matrix at a stage was not
+    positive definite; what _fault reads), which the step loop does not need."""
     acc = k1
     k = k1
     u = s
@@ -461,6 +460,7 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], )
     return u, k, (x[AUX_HOLD_TORQUE], x[AUX_BODY_X_CM], x[AUX_BODY_Y_CM], ok, )
+
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
