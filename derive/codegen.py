@@ -31,6 +31,7 @@ from beetleleg_gen.derive.fingerprint import GENERATOR_SOURCES, TEMPLATE_DIR
 from beetleleg_gen.derive.interface import model_interface
 from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
 from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
+from beetleleg_gen.solvers.layout import AUX_FIELDS
 
 __all__ = [
     "CodegenConfig",
@@ -77,6 +78,10 @@ class CodegenConfig:
     batch_lanes : int
         Batch kernels deal cases round-robin to this many lanes before prange
         splits the lanes among threads (load balance; results do not depend on it).
+    mass_pivot_rtol : float
+        The mass matrix a right-hand side solves counts as positive definite when each pivot of
+        its elimination exceeds this times its diagonal entry (rounding leaves about 1e-15 of it);
+        otherwise the accelerations are NaN, ``mass_ok`` is 0 and a run stops as ``singular_mass``.
     """
 
     cache: bool = True
@@ -86,6 +91,7 @@ class CodegenConfig:
     event_maxiter: int = 200
     inline_cores: bool = True
     batch_lanes: int = 64
+    mass_pivot_rtol: float = 1e-12
 
 
 @dataclass
@@ -174,21 +180,35 @@ class _Emitter:
         return lines, _ops_text(ops)
 
     def solve(self, size: int, matrix_names, rhs_names, out_names):
-        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals.
+        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals,
+        guarded: ``mass_ok`` is 0.0 and every x NaN when a pivot of the elimination is not above
+        ``MASS_PIVOT_RTOL`` times its diagonal entry (A not positive definite to rounding), else 1.0
+        (also when A holds a NaN: that is a state gone non-finite, not a singular matrix).
 
         Up to :data:`SYMBOLIC_SOLVE_MAX` unknowns (the thesis's models) the solution is sympy's
-        ``LUsolve`` in closed form, shared by CSE; beyond, :meth:`solve_by_elimination`
-        (a closed form grows exponentially with the size, and CSE over it took minutes at 8 links).
+        ``LUsolve`` in closed form, shared by CSE, and the pivots are its own subexpressions (one
+        common-subexpression pass over the solution and the pivots), so the solution's arithmetic is
+        that of the unguarded solve, bit for bit; beyond, :meth:`solve_by_elimination` (a closed
+        form grows exponentially with the size, and CSE over it took minutes at 8 links).
         """
         if size > SYMBOLIC_SOLVE_MAX:
             return self.solve_by_elimination(size, matrix_names, rhs_names, out_names)
         A = sp.Matrix(size, size, lambda i, j: sp.Symbol(matrix_names[min(i, j)][max(i, j)]))
         b = sp.Matrix([sp.Symbol(nm) for nm in rhs_names])
         x = A.LUsolve(b)
-        repl, reduced = sp.cse(list(x), symbols=sp.numbered_symbols("z"), order="canonical")
+        _, U, perm = A.LUdecomposition()
+        assert not perm, "the elimination of a symmetric positive definite matrix needs no row exchange"
+        pivots = [U[k, k] for k in range(size)]
+        repl, reduced = sp.cse(list(x) + pivots, symbols=sp.numbered_symbols("z"), order="canonical")
+        sol, piv = reduced[:size], reduced[size:]
         lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
-        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, reduced)]
-        ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
+        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, sol)]
+        tests = [f"({self.printer.doprint(piv[0])} <= 0.0)"]
+        tests += [f"({self.printer.doprint(piv[k])} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_bad = {' | '.join(tests)}")
+        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
+        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
+        ops = sp.count_ops([e for _, e in repl] + list(sol), visual=True)
         return lines, _ops_text(ops)
 
 
@@ -211,8 +231,9 @@ class _Emitter:
             exprs.append(expr)
             return z
 
-        inv = [None] * size
+        inv, pivots = [None] * size, [None] * size
         for k in range(size):
+            pivots[k] = self.printer.doprint(A[k][k])       # the pivot: A_kk after the eliminations above
             inv[k] = emit(1 / A[k][k])
             for i in range(k + 1, size):
                 f = emit(A[k][i] * inv[k])
@@ -224,6 +245,11 @@ class _Emitter:
             rest = sum((A[i][j] * x[j] for j in range(i + 1, size)), sp.Integer(0))
             x[i] = emit((b[i] - rest) * inv[i])
         lines += [f"{nm} = {xi.name}" for nm, xi in zip(out_names, x)]
+        tests = [f"({pivots[0]} <= 0.0)"]
+        tests += [f"({pivots[k]} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_bad = {' | '.join(tests)}")
+        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
+        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
         return lines, _ops_text(sp.count_ops(exprs, visual=True))
 
 
@@ -320,8 +346,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
     kernels.append(Kernel(
         "_deriv_free", f"{state_args}, P, T",
         "All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)\n"
-        "    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples.",
-        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by)", inline=True))
+        "    and aux = (0, body x (cm), body y (cm), mass_ok); P parameters, T joint torques (dyne*cm), as\n"
+        "    tuples. mass_ok 0.0 (M not positive definite, MASS_PIVOT_RTOL): the accelerations are NaN.",
+        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by, mass_ok)", inline=True))
 
     locked = eom.locked
     if locked is not None:
@@ -341,8 +368,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
         kernels.append(Kernel(
             "_deriv_locked", f"{state_args}, P, T",
             f"Joint {locked + 1} locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and\n"
-            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)).",
-            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
+            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm),\n"
+            f"    mass_ok: 0.0 when the free joints' mass matrix is not positive definite, accelerations NaN).",
+            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by, mass_ok)", inline=True))
 
     joints = spec.joints
     return {
@@ -356,12 +384,15 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
         "ifc": model_interface(spec),
         "n": n,
         "n_state": ns,
+        "n_aux": len(AUX_FIELDS),
+        "aux_fields": AUX_FIELDS,
         "n_params": len(ch.params),
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],
         "joint_names": [j.name for j in joints],
         "joint_modes": [j.mode for j in joints],
         "driven": [i for i, j in enumerate(joints) if j.mode == "driven"],
+        "default_profiles": [(j.name, j.profile_ms_torque) for j in joints if j.profile_ms_torque],
         "locked": -1 if locked is None else locked,
         "friction_default": (joints[locked].friction_default if locked is not None else math.nan),
         "link_names": [lk.name for lk in spec.links],

@@ -104,7 +104,7 @@ MAX_NAME_LENGTH = 64
 GENERATED_MODULE_NAMES = frozenset({
     "math", "np", "njit", "prange", "roots", "tuning",
     "_deriv", "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_ytravel", "eval_rhs",
-    "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one",
+    "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
     "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
     "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",
     "FRICTION_JOINT", "FRICTION_DEFAULT", "PARAM_NAMES", "PARAM_DOCS", "DEFAULT_PARAMS", "STOPS",
@@ -124,7 +124,7 @@ _CONSTANT = re.compile(r"[A-Z][A-Z0-9_]*")
 #: overwritten there; numbered names match _KERNEL_NUMBERED below
 KERNEL_LOCAL_NAMES = frozenset({
     "q", "qd", "p", "y", "P", "T", "tau", "dy", "aux", "out", "M", "C", "G", "E", "d", "g",
-    "hj", "hold", "bx", "by", "x_b", "y_b", "x_cm", "y_cm",
+    "hj", "hold", "bx", "by", "x_b", "y_b", "x_cm", "y_cm", "mass_bad", "mass_ok",
 })
 #: x0.. / z0.. common subexpressions, s1, c12 .. sines and cosines, u0.. state, a0.., b0..,
 #: M00.., Mj0.. solve temporaries, l1.. lengths, m1.. masses, T1.. torques
@@ -216,6 +216,10 @@ class Joint:
         ``(low, high)`` in degrees: a run stops when the angle leaves it.
     friction_default : float or None
         Default t_f in g*cm^2/s^2 for a ``friction`` joint.
+    profile_ms_torque : tuple of (float, float) or None
+        A ``driven`` joint's default torque profile, knots (time ms, torque g*cm^2/s^2) with
+        increasing times: a run given no torque for the joint follows it (linear between knots,
+        the end values held outside them).
     """
 
     name: str
@@ -224,6 +228,7 @@ class Joint:
     mode: str
     limits_deg: tuple[float, float] | None
     friction_default: float | None
+    profile_ms_torque: tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -311,7 +316,9 @@ class Spec:
 _TOP_KEYS = {"model", "joint", "link", "mass", "body", "initial"}
 _MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "variant_note"}
 _MODEL_REQUIRED = {"name", "title", "source", "gravity_cm_s2"}
-_JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default"}
+_JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default", "profile_ms_torque"}
+#: most knots a spec's default torque profile may have
+MAX_PROFILE_KNOTS = 1000
 _LINK_KEYS = {"name", "length_mm"}
 _MASS_KEYS = {"name", "link", "mass_g", "at", "at_kinetic", "at_potential"}
 _BODY_KEYS = {"point", "min_height_mm"}
@@ -326,6 +333,24 @@ def _did_you_mean(name: str, allowed) -> str:
     """`` (did you mean 'length_mm'?)`` for a near miss among ``allowed`` (difflib), else empty."""
     close = difflib.get_close_matches(name, sorted(allowed), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _profile(where: str, value: object) -> tuple[tuple[float, float], ...]:
+    """A joint's ``profile_ms_torque``: [[t_ms, torque], ...], 1 to MAX_PROFILE_KNOTS knots, times >= 0 increasing."""
+    if not isinstance(value, list) or not 1 <= len(value) <= MAX_PROFILE_KNOTS:
+        raise _fail(where, f"profile_ms_torque = {value!r} must be a list of 1 to {MAX_PROFILE_KNOTS} "
+                           "[time_ms, torque] pairs, e.g. [[0, 0], [20, 1400]]")
+    knots: list[tuple[float, float]] = []
+    for k, pt in enumerate(value):
+        if not isinstance(pt, list) or len(pt) != 2:
+            raise _fail(where, f"profile_ms_torque[{k}] = {pt!r} must be a [time_ms, torque] pair")
+        t = _number(where, f"profile_ms_torque[{k}][0]", pt[0], lo=0.0)
+        v = _number(where, f"profile_ms_torque[{k}][1]", pt[1])
+        if knots and not t > knots[-1][0]:
+            raise _fail(where, f"profile_ms_torque[{k}] at {t:g} ms: times must increase "
+                               f"(the knot before is at {knots[-1][0]:g} ms)")
+        knots.append((t, v))
+    return tuple(knots)
 
 
 def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
@@ -484,9 +509,14 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
             friction = _number(w, "friction_default", t["friction_default"], lo=0.0)
         elif "friction_default" in t:
             raise _fail(w, "friction_default is only allowed on a joint with mode = 'friction'")
+        profile = None
+        if "profile_ms_torque" in t:
+            if mode != "driven":
+                raise _fail(w, "profile_ms_torque is only allowed on a joint with mode = 'driven'")
+            profile = _profile(w, t["profile_ms_torque"])
         joints.append(Joint(_name(w, "joint", t["name"]), _name(w, "coordinate", t["coordinate"]),
                             _number(w, "offset_deg", t["offset_deg"], lo=-360, hi=360),
-                            mode, limits, friction))
+                            mode, limits, friction, profile))
     if len(joints) != len(links):
         raise _fail(path, f"{len(joints)} joints but {len(links)} links: a serial chain has one joint per link")
     if len(links) < 2:
@@ -495,6 +525,11 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     if sum(j.mode == "friction" for j in joints) > 1:
         raise _fail(path, "at most one joint may have mode = 'friction'")
     _unique(path, "joint name", [j.name for j in joints])
+    upper = [j.name.upper() for j in joints]      # the torque table's constants: TORQUE_KNEE_DYNE_CM
+    for k, joint_upper in enumerate(upper):
+        if joint_upper in upper[:k]:
+            raise _fail(path, f"joint names {joints[upper.index(joint_upper)].name!r} and {joints[k].name!r} differ "
+                              "only in case: they would name the same constant (TORQUE_<JOINT>_DYNE_CM)")
     _unique(path, "coordinate", [j.coordinate for j in joints])
     coordinates = {j.coordinate for j in joints}
     for i, j in enumerate(joints):
