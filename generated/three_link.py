@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 bf1469609349e71daacafbd7cfdcec4c6abc74ea11f4330f6c184186326891f3 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 82903b8ecd292fb396c9a5406dce7740fab9ed9e6791eec5eab3cdcff013db27 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'bf1469609349e71daacafbd7cfdcec4c6abc74ea11f4330f6c184186326891f3'
+INPUTS_SHA256 = '82903b8ecd292fb396c9a5406dce7740fab9ed9e6791eec5eab3cdcff013db27'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 213d19926f8137c8b293afcb992d27735a9348a1efcba757bc01b2ae7c506b0b (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 cda8460a81f62e545334904db3f809e3ce47bf6926ab97f9fec3c9d10eaf26a6 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '213d19926f8137c8b293afcb992d27735a9348a1efcba757bc01b2ae7c506b0b'
+INPUTS_SHA256 = 'cda8460a81f62e545334904db3f809e3ce47bf6926ab97f9fec3c9d10eaf26a6'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 36e11c6c1d1400f7f41f7d6359b9e177ff68cc941517f16854cc145447d66a35 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 65f7c9469413ba40f65f35684df46923ba6b2b856e680a93b11fb9ac33a782ea (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -37,7 +37,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '36e11c6c1d1400f7f41f7d6359b9e177ff68cc941517f16854cc145447d66a35'
+INPUTS_SHA256 = '65f7c9469413ba40f65f35684df46923ba6b2b856e680a93b11fb9ac33a782ea'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'c84a9f904bea2780444136c3794de7e9cf5efdee524668700abe43591da1bb65'
 
