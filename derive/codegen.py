@@ -33,6 +33,7 @@ from beetleleg_gen.derive.fingerprint import GENERATOR_SOURCES, TEMPLATE_DIR
 from beetleleg_gen.derive.interface import model_interface
 from beetleleg_gen.derive.printer import NumbaPrinter, TrigBasis
 from beetleleg_gen.derive.spec import Spec, load_spec, model_paths
+from beetleleg_gen.solvers.layout import AUX_FIELDS
 
 __all__ = [
     "CodegenConfig",
@@ -43,6 +44,7 @@ __all__ = [
     "kernel_context",
     "render_model",
     "render_all",
+    "render_init",
     "write_generated",
 ]
 
@@ -93,6 +95,10 @@ class CodegenConfig:
         0: no lane kernel. W > 0 (needs ``trig="poly"``): the module also has ``run_batch_lanes``,
         W cases per block in lock-step in vector registers (8 float64 = AVX-512, 4 = AVX2), every
         case's result bit for bit run()'s (``derive/templates/solver/lanes.jinja``).
+    mass_pivot_rtol : float
+        The mass matrix a right-hand side solves counts as positive definite when each pivot of
+        its elimination exceeds this times its diagonal entry (rounding leaves about 1e-15 of it);
+        otherwise the accelerations are NaN, ``mass_ok`` is 0 and a run stops as ``singular_mass``.
     """
 
     cache: bool = True
@@ -102,6 +108,7 @@ class CodegenConfig:
     event_maxiter: int = 200
     inline_cores: bool = True
     batch_lanes: int = 64
+    mass_pivot_rtol: float = 1e-12
     trig: str = "libm"
     lane_width: int = 0
 
@@ -199,15 +206,81 @@ class _Emitter:
         return lines, _ops_text(ops)
 
     def solve(self, size: int, matrix_names, rhs_names, out_names):
-        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals."""
+        """Lines solving ``A x = b`` for a symmetric ``size`` x ``size`` system held in named locals,
+        guarded: ``mass_ok`` is 0.0 and every x NaN when a pivot of the elimination is not above
+        ``MASS_PIVOT_RTOL`` times its diagonal entry (A not positive definite to rounding), else 1.0
+        (also when A holds a NaN: that is a state gone non-finite, not a singular matrix).
+
+        Up to :data:`SYMBOLIC_SOLVE_MAX` unknowns (the thesis's models) the solution is sympy's
+        ``LUsolve`` in closed form, shared by CSE, and the pivots are its own subexpressions (one
+        common-subexpression pass over the solution and the pivots), so the solution's arithmetic is
+        that of the unguarded solve, bit for bit; beyond, :meth:`solve_by_elimination` (a closed
+        form grows exponentially with the size, and CSE over it took minutes at 8 links).
+        """
+        if size > SYMBOLIC_SOLVE_MAX:
+            return self.solve_by_elimination(size, matrix_names, rhs_names, out_names)
         A = sp.Matrix(size, size, lambda i, j: sp.Symbol(matrix_names[min(i, j)][max(i, j)]))
         b = sp.Matrix([sp.Symbol(nm) for nm in rhs_names])
         x = A.LUsolve(b)
-        repl, reduced = sp.cse(list(x), symbols=sp.numbered_symbols("z"), order="canonical")
+        _, U, perm = A.LUdecomposition()
+        assert not perm, "the elimination of a symmetric positive definite matrix needs no row exchange"
+        pivots = [U[k, k] for k in range(size)]
+        repl, reduced = sp.cse(list(x) + pivots, symbols=sp.numbered_symbols("z"), order="canonical")
+        sol, piv = reduced[:size], reduced[size:]
         lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
-        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, reduced)]
-        ops = sp.count_ops([e for _, e in repl] + list(reduced), visual=True)
+        lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, sol)]
+        tests = [f"({self.printer.doprint(piv[0])} <= 0.0)"]
+        tests += [f"({self.printer.doprint(piv[k])} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_bad = {' | '.join(tests)}")
+        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
+        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
+        ops = sp.count_ops([e for _, e in repl] + list(sol), visual=True)
         return lines, _ops_text(ops)
+
+
+    def solve_by_elimination(self, size: int, matrix_names, rhs_names, out_names):
+        """Straight-line Gaussian elimination (no pivoting: the matrix is positive definite) of ``A x = b``.
+
+        Works on the upper triangle of the symmetric ``A``: for each pivot ``k``,
+        ``f = 1/A_kk``, ``A_ij -= A_ki A_kj f`` and ``b_i -= A_ki b_k f`` (``i, j > k``),
+        then back substitution; every intermediate is a named local ``z<n>``.
+        O(size^3) lines.
+        """
+        A = [[sp.Symbol(matrix_names[min(i, j)][max(i, j)]) for j in range(size)] for i in range(size)]
+        b = [sp.Symbol(nm) for nm in rhs_names]
+        names = sp.numbered_symbols("z")
+        lines, exprs = [], []
+
+        def emit(expr):
+            z = next(names)
+            lines.append(f"{z.name} = {self.printer.doprint(expr)}")
+            exprs.append(expr)
+            return z
+
+        inv, pivots = [None] * size, [None] * size
+        for k in range(size):
+            pivots[k] = self.printer.doprint(A[k][k])       # the pivot: A_kk after the eliminations above
+            inv[k] = emit(1 / A[k][k])
+            for i in range(k + 1, size):
+                f = emit(A[k][i] * inv[k])
+                for j in range(i, size):
+                    A[i][j] = emit(A[i][j] - f * A[k][j])
+                b[i] = emit(b[i] - f * b[k])
+        x = [None] * size
+        for i in reversed(range(size)):
+            rest = sum((A[i][j] * x[j] for j in range(i + 1, size)), sp.Integer(0))
+            x[i] = emit((b[i] - rest) * inv[i])
+        lines += [f"{nm} = {xi.name}" for nm, xi in zip(out_names, x)]
+        tests = [f"({pivots[0]} <= 0.0)"]
+        tests += [f"({pivots[k]} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
+        lines.append(f"mass_bad = {' | '.join(tests)}")
+        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
+        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
+        return lines, _ops_text(sp.count_ops(exprs, visual=True))
+
+
+#: the largest linear system solved in closed form (sympy LUsolve + CSE); larger ones by elimination
+SYMBOLIC_SOLVE_MAX = 3
 
 
 def _ops_text(visual) -> str:
@@ -224,10 +297,10 @@ def _angle_wrap(code: str) -> str:
     return f"math.atan2(math.sin({code}), math.cos({code}))"
 
 
-def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
-    """Everything the model template needs, derived from ``spec``."""
+def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: EquationsOfMotion | None = None) -> dict:
+    """Everything the model template needs, derived from ``spec`` (or from ``eom``, its equations, when given)."""
     config = config or CodegenConfig()
-    eom = EquationsOfMotion.from_spec(spec)
+    eom = eom if eom is not None else EquationsOfMotion.from_spec(spec)
     ch = eom.chain
     n = ch.n
     em = _Emitter(eom, config)
@@ -299,8 +372,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
     kernels.append(Kernel(
         "_deriv_free", f"{state_args}, P, T",
         "All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)\n"
-        "    and aux = (0, body x (cm), body y (cm)); P parameters, T joint torques (dyne*cm), as tuples.",
-        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by)", inline=True))
+        "    and aux = (0, body x (cm), body y (cm), mass_ok); P parameters, T joint torques (dyne*cm), as\n"
+        "    tuples. mass_ok 0.0 (M not positive definite, MASS_PIVOT_RTOL): the accelerations are NaN.",
+        lines + sol, f"{ops}; solve: {sops}", f"({', '.join(derivs)}), (0.0, bx, by, mass_ok)", inline=True))
 
     locked = eom.locked
     if locked is not None:
@@ -320,8 +394,9 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         kernels.append(Kernel(
             "_deriv_locked", f"{state_args}, P, T",
             f"Joint {locked + 1} locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and\n"
-            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm)).",
-            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by)", inline=True))
+            f"    aux = (torque needed to hold joint {locked + 1} (dyne*cm, thesis A.4), body x (cm), body y (cm),\n"
+            f"    mass_ok: 0.0 when the free joints' mass matrix is not positive definite, accelerations NaN).",
+            lines + sol + hold, f"{ops}; solve: {sops}", f"({', '.join(d)}), (hold, bx, by, mass_ok)", inline=True))
 
     if config.lane_width:
         for k in [k for k in kernels if k.name.startswith("_deriv_")]:
@@ -343,6 +418,8 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "ifc": model_interface(spec),
         "n": n,
         "n_state": ns,
+        "n_aux": len(AUX_FIELDS),
+        "aux_fields": AUX_FIELDS,
         "n_params": len(ch.params),
         "n_aux": len(AUX_FIELDS),
         "params": ch.params,
@@ -350,6 +427,7 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None) -> dict:
         "joint_names": [j.name for j in joints],
         "joint_modes": [j.mode for j in joints],
         "driven": [i for i, j in enumerate(joints) if j.mode == "driven"],
+        "default_profiles": [(j.name, j.profile_ms_torque) for j in joints if j.profile_ms_torque],
         "locked": -1 if locked is None else locked,
         "friction_default": (joints[locked].friction_default if locked is not None else math.nan),
         "link_names": [lk.name for lk in spec.links],
@@ -399,8 +477,10 @@ def _environment() -> jinja2.Environment:
     return env
 
 
-def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
+def render_model(spec: Spec, config: CodegenConfig | None = None, eom: EquationsOfMotion | None = None) -> str:
     """Source of the generated kernel module of ``spec`` (checked to be valid Python before it is returned).
+
+    ``eom``, the equations already derived from ``spec``, saves deriving them again.
 
     Raises
     ------
@@ -408,7 +488,7 @@ def render_model(spec: Spec, config: CodegenConfig | None = None) -> str:
         When the templates rendered something that does not parse -- a bug of the generator,
         never of the spec: nothing is written then.
     """
-    src = _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config))
+    src = _environment().get_template(MODEL_TEMPLATE).render(**kernel_context(spec, config, eom))
     compile(src, f"generated/{spec.module_name}.py", "exec")
     return src
 
@@ -420,9 +500,14 @@ def render_all(specs=None, config: CodegenConfig | None = None) -> dict[str, str
     if len(set(names)) != len(names):
         raise ValueError(f"two specs share a model name: {sorted(names)}")
     files = {f"{s.module_name}.py": render_model(s, config) for s in specs}
-    files["__init__.py"] = _environment().get_template(INIT_TEMPLATE).render(
-        models=sorted((s.name, s.module_name, s.title, s.variant_of) for s in specs), template=INIT_TEMPLATE)
+    files["__init__.py"] = render_init(specs)
     return dict(sorted(files.items()))
+
+
+def render_init(specs) -> str:
+    """Source of generated/__init__.py, listing the models of ``specs``."""
+    return _environment().get_template(INIT_TEMPLATE).render(
+        models=sorted((s.name, s.module_name, s.title, s.variant_of) for s in specs), template=INIT_TEMPLATE)
 
 
 def write_generated(out_dir: Path = GENERATED_DIR, files: dict[str, str] | None = None) -> list[str]:

@@ -92,10 +92,16 @@ class TrigBasis:
         self._sym: dict[tuple[str, int, int], sp.Symbol] = {}
 
     def symbol(self, kind: str, a: int, b: int) -> sp.Symbol:
-        """Symbol for ``sin``/``cos`` (kind ``s``/``c``) of ``theta_a + ... + theta_b`` (0-based)."""
+        """Symbol for ``sin``/``cos`` (kind ``s``/``c``) of ``theta_a + ... + theta_b`` (0-based).
+
+        Its name lists the joint numbers: one digit each below 10 joints
+        (``c12`` is ``cos(theta1 + theta2)``), two from 10 joints on (``c0102``;
+        ``c12`` would also be ``cos(theta12)``).
+        """
         key = (kind, a, b)
         if key not in self._sym:
-            name = kind + "".join(str(i + 1) for i in range(a, b + 1))
+            width = 1 if len(self.angles) < 10 else 2
+            name = kind + "".join(f"{i + 1:0{width}d}" for i in range(a, b + 1))
             self._sym[key] = sp.Symbol(name, real=True)
         return self._sym[key]
 
@@ -119,6 +125,8 @@ class TrigBasis:
         """
         def repl(fn):
             def inner(arg):
+                if not arg.free_symbols:           # a constant (cos(pi/600) from a 0.3 deg offset): a number
+                    return fn(arg)
                 r = self._range(arg)
                 if r is not None:
                     return self.symbol("s" if fn is sp.sin else "c", *r)
@@ -128,7 +136,14 @@ class TrigBasis:
                 return self.rewrite(expanded)
             return inner
 
-        return expr.replace(sp.sin, repl(sp.sin)).replace(sp.cos, repl(sp.cos))
+        # one substitution of every trig atom (xreplace) rather than two tree walks (replace):
+        # the same result, and much faster on a long chain's expressions
+        expr = sp.sympify(expr)
+        atoms = expr.atoms(sp.sin, sp.cos)
+        if any(a.args[0].has(sp.sin, sp.cos) for a in atoms):
+            return expr.replace(sp.sin, repl(sp.sin)).replace(sp.cos, repl(sp.cos))
+        mapping = {a: repl(type(a))(a.args[0]) for a in atoms}
+        return expr.xreplace(mapping)
 
     def _needed(self, used) -> list[tuple[str, int, int]]:
         """All basis entries needed to compute ``used``, in evaluation order.

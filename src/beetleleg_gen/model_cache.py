@@ -51,6 +51,7 @@ import dataclasses
 import hashlib
 import importlib.util
 import json
+import math
 import os
 import shutil
 import sys
@@ -60,13 +61,16 @@ from pathlib import Path
 
 from beetleleg_gen.errors import InputError
 
-__all__ = ["CACHE_ENV", "cache_dir", "cache_key", "cached_module_path", "load_model", "derive_to_cache"]
+__all__ = ["CACHE_ENV", "cache_dir", "cache_key", "cached_module_path", "load_model", "load_model_text",
+           "derive_to_cache", "spec_source"]
 
 #: environment variable overriding the cache folder
 CACHE_ENV = "BEETLELEG_CACHE_DIR"
 #: the package the cached modules are imported under (``beetleleg_gen_user.<module>_<key>``)
 _USER_PACKAGE = "beetleleg_gen_user"
 _MANIFEST = "manifest.json"
+#: model name -> (spec file name, text) of the models loaded from spec files in this process
+_SOURCES: dict[str, tuple[str, str]] = {}
 
 
 def cache_dir() -> Path:
@@ -125,8 +129,16 @@ def _shipped(spec):
     return shipped
 
 
-def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
+def derive_to_cache(spec_path, *, quiet: bool = True, progress=None) -> tuple[Path, bool]:
     """Derive, check and render the spec at ``spec_path`` into the cache unless it is there.
+
+    Parameters
+    ----------
+    spec_path : str or os.PathLike
+    quiet : bool
+        Print nothing (else one line on stderr when it derived).
+    progress : callable, optional
+        ``progress(done, total)`` after each derivation stage (none on a cache hit).
 
     Returns
     -------
@@ -156,7 +168,7 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
                          "installed): pip install 'beetleleg_gen[derive]'") from None
     t0 = time.perf_counter()
     try:
-        source, report = derive_checked(spec)
+        source, report = derive_checked(spec, progress=progress)
     except SpecError as exc:
         raise InputError(str(exc).replace(spec.path, shown.path, 1) if str(exc).startswith(spec.path)
                          else f"{shown.path}: {exc}") from None
@@ -173,7 +185,7 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
         (tmp / Path(spec.path).name).write_text(Path(spec_path).read_bytes().decode("utf-8"), encoding="utf-8")
         manifest = {"model": spec.name, "module": spec.module_name, "spec_file": Path(spec.path).name,
                     "spec_sha256": spec.text_sha256, "key": cache_key(spec),
-                    "derive_seconds": round(seconds, 3), "checks": report}
+                    "derive_seconds": round(seconds, 3), "checks": _jsonable(dataclasses.asdict(report))}
         (tmp / _MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         try:
             os.replace(tmp, entry)
@@ -191,6 +203,17 @@ def derive_to_cache(spec_path, *, quiet: bool = True) -> tuple[Path, bool]:
     if not quiet:
         print(f"derived {spec.name} in {seconds:.1f} s -> {module}", file=sys.stderr)
     return module, True
+
+
+def _jsonable(v):
+    """The derivation report as JSON can hold it (non-finite numbers and other objects as text)."""
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    return v if isinstance(v, (str, int, float, bool, type(None))) else str(v)
 
 
 def _import(path: Path, key: str):
@@ -242,4 +265,37 @@ def load_model(spec_path):
     module_path, _ = derive_to_cache(spec_path)
     module = _import(module_path, cache_key(spec))
     check_solver_sources(module)
+    _SOURCES[spec.name] = (Path(spec.path).name, (module_path.parent / Path(spec.path).name).read_text("utf-8"))
     return register_model(Model(spec.name, module))
+
+
+def spec_source(name: str) -> tuple[str, str] | None:
+    """``(file name, text)`` of the spec the model ``name`` was loaded from in this process, or None
+    (a shipped model, or one not loaded from a spec): what another process needs to load it too."""
+    return _SOURCES.get(name)
+
+
+def load_model_text(file_name: str, text: str):
+    """:func:`load_model` of a spec given as text (e.g. sent to a Dask worker): the text is kept
+    under the cache's ``specs/`` folder, named by its hash, then loaded from there."""
+    from beetleleg_gen.kernels import get_model
+
+    if _SOURCES.get(name := _name_of(text)) == (file_name, text):
+        return get_model(name)
+    folder = cache_dir() / "specs" / hashlib.sha256(text.encode()).hexdigest()[:20]
+    path = folder / Path(file_name).name
+    if not path.is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / f".{path.name}.{os.getpid()}.tmp"
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    return load_model(path)
+
+
+def _name_of(text: str) -> str | None:
+    import tomllib
+
+    try:
+        return tomllib.loads(text).get("model", {}).get("name")
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return None

@@ -19,6 +19,7 @@ import pytest
 
 from beetleleg_gen.bench.cases import make_cases
 from beetleleg_gen.bench.config import BENCH_MODELS
+from beetleleg_gen.bench.kernel_calls import torque_tables
 from beetleleg_gen.derive.codegen import CodegenConfig, render_model
 from beetleleg_gen.derive.spec import load_spec, model_paths
 from beetleleg_gen.kernels import get_model
@@ -52,17 +53,25 @@ def _cases(bm, torques=(700.0, 1400.0, 2600.0)):
     return model, make_cases(model, bm, np.linspace(2.0, 10.0, 9), np.linspace(4.0, 14.0, 6), torques)
 
 
+def _tables(mod, taus):
+    """Constant torques (cases x joints) as the kernels' one-row torque tables."""
+    from types import SimpleNamespace
+
+    return torque_tables(SimpleNamespace(module=mod), taus)
+
+
 def _both(mod, bm, cases, settings, h, t_max, width=WIDTH, blocks=2):
     mode = getattr(mod, "MODE_" + bm.mode.upper())
     n = len(cases)
+    taus = _tables(mod, cases.taus)
     y1, o1 = np.full((n, mod.N_STATE), np.nan), np.zeros((n, mod.N_OUT))
     traj, ye, oo = np.empty((0, mod.N_TRAJ)), np.empty(mod.N_STATE), np.empty(mod.N_OUT)
     for i in range(n):        # run() itself, one case at a time
-        mod.run(mode, cases.y0s[i], cases.ps[i], cases.taus[i], cases.t_fs[i], settings, h, t_max, traj, ye, oo)
+        mod.run(mode, cases.y0s[i], cases.ps[i], taus[i], cases.t_fs[i], settings, h, t_max, traj, ye, oo)
         y1[i], o1[i] = ye, oo
     y2, o2 = np.full((n, mod.N_STATE), np.nan), np.zeros((n, mod.N_OUT))
     vsteps = np.zeros(max(blocks, 1), dtype=np.int64)
-    mod.run_batch_lanes(mode, cases.y0s, cases.ps, cases.taus, cases.t_fs, settings, h, t_max, y2, o2,
+    mod.run_batch_lanes(mode, cases.y0s, cases.ps, taus, cases.t_fs, settings, h, t_max, y2, o2,
                         width, blocks, vsteps)
     return (y1, o1), (y2, o2), vsteps
 

@@ -92,7 +92,7 @@ def test_a_spec_under_a_shipped_models_name_is_refused_unless_it_is_that_spec(tm
 
 
 @pytest.mark.parametrize("text,needle", [
-    ("", "missing"),
+    ("", "the spec is empty"),
     (TWO.replace("length_mm = 10.4", "lenght_mm = 10.4"), "lenght_mm"),
     (TWO.replace("length_mm = 10.4", "length_mm = -1.0"), "length_mm"),
     (TWO.replace("mass_g = 0.01", 'mass_g = "heavy"'), "mass_g"),
@@ -138,9 +138,10 @@ def test_derive_and_simulate_a_spec_from_its_own_folder(tmp_path):
     cache = tmp_path / "cache"
     env = {CACHE_ENV: str(cache)}
     path = _spec(tmp_path)
-    r = run_cli("-m", "beetleleg_gen.derive", path.name, env=env, cwd=tmp_path)
+    r = run_cli("-m", "beetleleg_gen.derive", "--progress", path.name, env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "derived and checked" in r.stdout and str(cache) in r.stdout
+    assert "derived and checked" in r.stdout and str(cache) in r.stdout and len(r.stdout.splitlines()) == 1
+    assert "5/5" in r.stderr and "stage/s" in r.stderr          # the stages' progress, on stderr only
     again = run_cli("-m", "beetleleg_gen.derive", path.name, env=env, cwd=tmp_path)
     assert "already in the cache" in again.stdout
     run = run_cli("-m", "beetleleg_gen.simulate", "--spec", path.name, "--x-mm", "6", "--y-mm", "8",
@@ -175,3 +176,23 @@ def test_sweep_runs_a_spec_beside_a_shipped_model(tmp_path):
 
 def test_the_session_cache_is_not_the_users(model_cache_dir):
     assert os.environ[CACHE_ENV] == str(model_cache_dir)
+
+
+@pytest.mark.slow
+def test_a_spec_sweep_on_dask_workers_gives_the_local_bytes(tmp_path):
+    pytest.importorskip("distributed")
+    env = {CACHE_ENV: str(tmp_path / "cache")}
+    path = _spec(tmp_path)
+    common = ["-m", "beetleleg_gen.sweep", "--spec", str(path), "--x-mm", "6,8", "--y-mm", "8", "--tune",
+              "--format", "csv", "--chunk-size", "1"]
+    local = run_cli(*common, "--out", str(tmp_path / "local"), env=env)
+    assert local.returncode == 0, local.stderr
+    worker_cache = tmp_path / "worker-cache"       # the workers have never seen the spec: they get its text
+    dask = run_cli(*common, "--out", str(tmp_path / "dask"), "--dask", "local:2",
+                   env={CACHE_ENV: str(worker_cache)})
+    assert dask.returncode == 0, dask.stderr
+    for name in ("sweep.csv", "tuned.csv"):
+        if (tmp_path / "local" / name).exists():
+            assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "local" / name).read_bytes()
+    assert (tmp_path / "local" / "tuned.csv").exists()
+    assert any((worker_cache / "specs").iterdir())

@@ -40,6 +40,8 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--lanes", type=int, default=0, metavar="W",
                     help="bench kernels rendered with trig='poly' and W lock-step lanes (run_batch_lanes; "
                          "compiled first, in a temporary folder) instead of the checked-in ones")
+    ap.add_argument("--progress", action="store_true",
+                    help="show a progress bar (rate, time left) even when stderr is not a terminal")
     return ap
 
 
@@ -74,7 +76,9 @@ def main(argv=None) -> int:
     from beetleleg_gen.bench.run import run_bench
 
     args = build_parser().parse_args(argv)
-    report = run_bench(Path(args.out), settings_from_args(args))
+    from beetleleg_gen.progress import Progress, wanted
+
+    report = run_bench(Path(args.out), settings_from_args(args), Progress(wanted(args.progress), unit="model"))
     if not report["all_accurate"]:
         print("bench: a contender did not reach the accuracy at any step/tolerance tried (see bench.json)",
               file=sys.stderr)
