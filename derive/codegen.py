@@ -26,7 +26,6 @@ import jinja2
 import sympy as sp
 
 from beetleleg_gen import solvers
-from beetleleg_gen.solvers.layout import AUX_FIELDS
 from beetleleg_gen.derive import fingerprint
 from beetleleg_gen.derive.equations import EquationsOfMotion
 from beetleleg_gen.derive.fingerprint import GENERATOR_SOURCES, TEMPLATE_DIR
@@ -229,11 +228,7 @@ class _Emitter:
         sol, piv = reduced[:size], reduced[size:]
         lines = [f"{s.name} = {self.printer.doprint(e)}" for s, e in repl]
         lines += [f"{nm} = {self.printer.doprint(e)}" for nm, e in zip(out_names, sol)]
-        tests = [f"({self.printer.doprint(piv[0])} <= 0.0)"]
-        tests += [f"({self.printer.doprint(piv[k])} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
-        lines.append(f"mass_bad = {' | '.join(tests)}")
-        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
-        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
+        lines += _mass_guard([self.printer.doprint(e) for e in piv], matrix_names, out_names)
         ops = sp.count_ops([e for _, e in repl] + list(sol), visual=True)
         return lines, _ops_text(ops)
 
@@ -271,12 +266,17 @@ class _Emitter:
             rest = sum((A[i][j] * x[j] for j in range(i + 1, size)), sp.Integer(0))
             x[i] = emit((b[i] - rest) * inv[i])
         lines += [f"{nm} = {xi.name}" for nm, xi in zip(out_names, x)]
-        tests = [f"({pivots[0]} <= 0.0)"]
-        tests += [f"({pivots[k]} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, size)]
-        lines.append(f"mass_bad = {' | '.join(tests)}")
-        lines.append("mass_ok = 0.0 if mass_bad else 1.0")
-        lines += [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names]
+        lines += _mass_guard(pivots, matrix_names, out_names)
         return lines, _ops_text(sp.count_ops(exprs, visual=True))
+
+
+def _mass_guard(pivots, matrix_names, out_names) -> list[str]:
+    """Lines after a solve: ``mass_ok`` 0.0 and every solution NaN when a pivot (code text, in order) is
+    not above ``MASS_PIVOT_RTOL`` times its diagonal entry (the first: not above 0), else ``mass_ok`` 1.0."""
+    tests = [f"({pivots[0]} <= 0.0)"]
+    tests += [f"({pivots[k]} <= MASS_PIVOT_RTOL*{matrix_names[k][k]})" for k in range(1, len(pivots))]
+    return ([f"mass_bad = {' | '.join(tests)}", "mass_ok = 0.0 if mass_bad else 1.0"]
+            + [f"{nm} = math.nan if mass_bad else {nm}" for nm in out_names])
 
 
 #: the largest linear system solved in closed form (sympy LUsolve + CSE); larger ones by elimination
@@ -421,7 +421,6 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
         "n_aux": len(AUX_FIELDS),
         "aux_fields": AUX_FIELDS,
         "n_params": len(ch.params),
-        "n_aux": len(AUX_FIELDS),
         "params": ch.params,
         "coordinates": [j.coordinate for j in joints],
         "joint_names": [j.name for j in joints],

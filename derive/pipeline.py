@@ -40,7 +40,6 @@ Examples
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import tempfile
 import time
@@ -54,6 +53,7 @@ from beetleleg_gen.derive.codegen import CodegenConfig, render_init, render_mode
 from beetleleg_gen.derive.crosscheck import compare_exactly
 from beetleleg_gen.derive.equations import EquationsOfMotion
 from beetleleg_gen.derive.spec import Spec, SpecError
+from beetleleg_gen.kernels import load_module_file
 
 __all__ = ["DerivationReport", "derive_checked", "render_all_checked", "energy_check", "load_source", "ENERGY_TOLERANCE",
            "ENERGY_STEPS", "ENERGY_PERIODS"]
@@ -103,10 +103,7 @@ def load_source(source: str, name: str = "_checked_model"):
     with tempfile.TemporaryDirectory(prefix="beetleleg-derive-") as tmp:
         path = Path(tmp) / f"{name}.py"
         path.write_text(source, encoding="utf-8")
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    return module
+        return load_module_file(path, name, keep=False)
 
 
 def _start_pose(spec: Spec) -> np.ndarray:

@@ -17,7 +17,9 @@ Examples
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import math
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from types import ModuleType
@@ -30,7 +32,7 @@ from beetleleg_gen.generated import MODELS, VARIANTS
 from beetleleg_gen.interface import KernelInterface
 from beetleleg_gen.settings import check_finite
 
-__all__ = ["Model", "Drive", "get_model", "model_names", "register_model", "require", "resolve_model",
+__all__ = ["Model", "Drive", "get_model", "model_names", "register_model", "require", "resolve_model", "load_module_file",
            "check_finite", "StaleKernelsError"]
 
 
@@ -459,6 +461,24 @@ def resolve_model(model=None, spec=None) -> Model:
 
         return load_model(spec)
     return model if isinstance(model, Model) else get_model(model)
+
+
+def load_module_file(path, name: str, *, keep: bool = True) -> ModuleType:
+    """Import the generated module at ``path`` (any folder) as ``name``, without compiling a kernel.
+
+    ``keep``: leave it in ``sys.modules`` (numba's cache and a later import find it there); a module
+    whose import fails is never left there.
+    """
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    if keep:
+        sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        sys.modules.pop(name, None) if keep else None
+        raise
+    return module
 
 
 def check_solver_sources(module: ModuleType) -> None:

@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import importlib.util
 import json
 import math
 import os
@@ -226,15 +225,9 @@ def _import(path: Path, key: str):
         pkg = types.ModuleType(_USER_PACKAGE)
         pkg.__path__ = []
         sys.modules[_USER_PACKAGE] = pkg
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        del sys.modules[name]
-        raise
-    return module
+    from beetleleg_gen.kernels import load_module_file
+
+    return load_module_file(path, name)
 
 
 def load_model(spec_path):

@@ -61,7 +61,7 @@ import numpy as np
 from beetleleg_gen.batch import batch_runner, broadcast_cases, initial_states, reason_labels, threads_of, timed_chunks
 from beetleleg_gen.convergence import ERROR_FIELDS, MAX_HALVINGS, MAX_STEPS, error_estimate, warn_not_converged
 from beetleleg_gen.errors import InputError
-from beetleleg_gen.kernels import Model, check_finite, get_model, require, resolve_model
+from beetleleg_gen.kernels import Model, check_finite, require, resolve_model
 from beetleleg_gen.settings import DEFAULT_T_MAX_MS, RunSettings, settings_from
 from beetleleg_gen.solvers.layout import SOLVED, TUNE_STATUS
 

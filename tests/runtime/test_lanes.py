@@ -8,10 +8,8 @@ compiled here: slow.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
-import sys
 
 import numba
 import numpy as np
@@ -22,7 +20,7 @@ from beetleleg_gen.bench.config import BENCH_MODELS
 from beetleleg_gen.bench.kernel_calls import torque_tables
 from beetleleg_gen.derive.codegen import CodegenConfig, render_model
 from beetleleg_gen.derive.spec import load_spec, model_paths
-from beetleleg_gen.kernels import get_model
+from beetleleg_gen.kernels import get_model, load_module_file
 from beetleleg_gen.solvers.layout import EVENT_MODES
 
 pytestmark = pytest.mark.slow
@@ -40,11 +38,7 @@ def modules(tmp_path_factory):
         path = out / f"{spec.module_name}_lanes.py"
         path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=WIDTH)), encoding="utf-8")
         name = f"beetleleg_gen_test_lanes.{path.stem}"
-        ispec = importlib.util.spec_from_file_location(name, path)
-        mod = importlib.util.module_from_spec(ispec)
-        sys.modules[name] = mod
-        ispec.loader.exec_module(mod)
-        mods[bm.name] = mod
+        mods[bm.name] = load_module_file(path, name)
     return mods
 
 

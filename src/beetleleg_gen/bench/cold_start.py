@@ -40,10 +40,8 @@ import importlib.util
 path, name, mode, lanes = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4] == "1"
 from beetleleg_gen.bench.first_run import first_run
 if path:
-    from beetleleg_gen.kernels import Model, register_model
-    spec = importlib.util.spec_from_file_location("beetleleg_gen_cold." + name.replace("-", "_"), path)
-    mod = importlib.util.module_from_spec(spec); sys.modules[spec.name] = mod; spec.loader.exec_module(mod)
-    register_model(Model(name, mod))
+    from beetleleg_gen.kernels import Model, load_module_file, register_model
+    register_model(Model(name, load_module_file(path, "beetleleg_gen_cold." + name.replace("-", "_"))))
 r = first_run(name, mode, False, False, t_start)
 lanes_s = None
 if lanes:

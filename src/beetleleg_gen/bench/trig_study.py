@@ -22,7 +22,6 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
-import importlib.util
 import json
 import math
 import sys
@@ -42,7 +41,7 @@ def poly_models(out_dir: Path, models=("two-link", "three-link"), lane_width: in
     this process; returns ``{name: module path}``."""
     from beetleleg_gen.derive.codegen import CodegenConfig, render_model
     from beetleleg_gen.derive.spec import load_spec, model_paths
-    from beetleleg_gen.kernels import Model, register_model
+    from beetleleg_gen.kernels import Model, load_module_file, register_model
 
     specs = {s.name: s for s in (load_spec(p) for p in model_paths())}
     paths = {}
@@ -51,11 +50,7 @@ def poly_models(out_dir: Path, models=("two-link", "three-link"), lane_width: in
         path = Path(out_dir) / f"{spec.module_name}_poly{lane_width or ''}.py"
         path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=lane_width)), encoding="utf-8")
         mod_name = f"beetleleg_gen_trig_study.{path.stem}"
-        ispec = importlib.util.spec_from_file_location(mod_name, path)
-        module = importlib.util.module_from_spec(ispec)
-        sys.modules[mod_name] = module
-        ispec.loader.exec_module(module)
-        register_model(Model(name, module))
+        register_model(Model(name, load_module_file(path, mod_name)))
         paths[name] = str(path)
     return paths
 
