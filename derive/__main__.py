@@ -33,7 +33,7 @@ def _fail(msg: str) -> int:
 
 def _derive_to_cache(paths, show_progress: bool) -> int:
     from beetleleg_gen.errors import InputError
-    from beetleleg_gen.model_cache import derive_to_cache
+    from beetleleg_gen.model_cache import cache_dir, derive_to_cache
     from beetleleg_gen.progress import Progress, wanted
 
     bars = Progress(wanted(show_progress), unit="stage")
@@ -43,7 +43,8 @@ def _derive_to_cache(paths, show_progress: bool) -> int:
             module, derived = derive_to_cache(path, progress=bars.task(f"derive {path}"))
         except InputError as exc:
             return _fail(str(exc))
-        how = f"derived and checked in {time.perf_counter() - t0:.1f} s" if derived else "already in the cache"
+        how = (f"derived and checked in {time.perf_counter() - t0:.1f} s" if derived else
+               "already in the cache" if module.is_relative_to(cache_dir()) else "a shipped model")
         print(f"derive: {path}: {how}: {module}")
     return 0
 

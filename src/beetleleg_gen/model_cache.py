@@ -142,7 +142,7 @@ def derive_to_cache(spec_path, *, quiet: bool = True, progress=None) -> tuple[Pa
     Returns
     -------
     module_path : Path
-        The cached generated module.
+        The cached generated module (a shipped spec's: its checked-in module).
     derived : bool
         False when the cache already held it.
 
@@ -155,6 +155,9 @@ def derive_to_cache(spec_path, *, quiet: bool = True, progress=None) -> tuple[Pa
         be written. Nothing is left in the cache then.
     """
     shown, spec = _read_spec(spec_path)
+    shipped = _shipped(spec)
+    if shipped is not None:                 # a shipped spec: its checked-in module
+        return Path(shipped.module.__file__), False
     entry = _entry(spec)
     module = entry / f"{spec.module_name}.py"
     if (entry / _MANIFEST).is_file() and module.is_file():

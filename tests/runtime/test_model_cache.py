@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -88,6 +89,10 @@ def test_a_spec_under_a_shipped_models_name_is_refused_unless_it_is_that_spec(tm
     changed.write_text(TWO.replace("length_mm = 10.4", "length_mm = 10.0"))
     with pytest.raises(InputError, match="model name 'two-link' is a shipped model's"):
         load_model(changed)
+    with pytest.raises(InputError, match="model name 'two-link' is a shipped model's"):
+        derive_to_cache(changed)
+    assert derive_to_cache(MODELS_DIR / "two_link.toml") == (
+        Path(load_model(MODELS_DIR / "two_link.toml").module.__file__), False)
     assert _tree(cache) == []
 
 
