@@ -25,29 +25,17 @@ Examples
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
 
 from beetleleg_gen.errors import InputError
+from beetleleg_gen.settings import check_finite
 
 __all__ = ["check_profile", "parse_profile", "read_profile_csv", "profile_from_text", "profile_value", "MAX_KNOTS"]
 
 #: most knots a profile may have (a table is read once per step; a longer one is a data file)
 MAX_KNOTS = 100_000
-
-
-def _number(what: str, v) -> float:
-    if isinstance(v, bool):
-        raise InputError(f"{what} = {v!r} is not a number")
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise InputError(f"{what} = {v!r} is not a number") from None
-    if not math.isfinite(x):
-        raise InputError(f"{what} = {v!r} must be finite")
-    return x
 
 
 def check_profile(joint: str, points) -> tuple[tuple[float, float], ...]:
@@ -77,8 +65,8 @@ def check_profile(joint: str, points) -> tuple[tuple[float, float], ...]:
     for k, pt in enumerate(points, start=1):
         if isinstance(pt, (str, bytes)) or not hasattr(pt, "__len__") or len(pt) != 2:
             raise InputError(f"torque profile of {joint}: knot {k} = {pt!r} is not a (time ms, torque dyne*cm) pair")
-        t = _number(f"torque profile of {joint}: knot {k} time (ms)", pt[0])
-        v = _number(f"torque profile of {joint}: knot {k} torque (dyne*cm)", pt[1])
+        t = check_finite(f"torque profile of {joint}: knot {k} time (ms)", pt[0])
+        v = check_finite(f"torque profile of {joint}: knot {k} torque (dyne*cm)", pt[1])
         if t < 0:
             raise InputError(f"torque profile of {joint}: knot {k} at {t:g} ms: times must be >= 0 (a run starts at 0)")
         if out and not t > out[-1][0]:
