@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 c08f457313bdc7a40a596bc689d976d6fbe20ce176779d701b51533f9447dcf8 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 fb904816b95bfe7669d5ada558ba9d27343b6d97e5af3f50db71482764ab871f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,9 +39,9 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'c08f457313bdc7a40a596bc689d976d6fbe20ce176779d701b51533f9447dcf8'
+INPUTS_SHA256 = 'fb904816b95bfe7669d5ada558ba9d27343b6d97e5af3f50db71482764ab871f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
+SOLVER_SHA256 = '27eee8edd891a780a3b4625ef1e785e3aeb992ccb26b27a887a44e17cc142607'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -36,17 +36,44 @@ def test_ulp_error_sees_a_one_ulp_miss():
     assert ulp_error(x, [math.nextafter(math.sin(1.0), 2.0) + math.ulp(math.sin(1.0))], "sin") > 1.0
 
 
-def test_reduction_constants_are_the_leading_bits_of_pi_over_2():
+def test_reduction_constants_are_pi_over_2_in_three_nearest_doubles():
     with mpmath.workprec(300):
         rest = mpmath.pi / 2
-        for part in (trig.PIO2_1, trig.PIO2_2, trig.PIO2_3):
-            m, e = math.frexp(part)
-            assert m * 2**33 == int(m * 2**33)                       # 33 significant bits
-            assert 0 <= rest - mpmath.mpf(part) < mpmath.ldexp(1, e - 33)   # leading bits, truncated
+        for part in (trig.PIO2_HI, trig.PIO2_MID, trig.PIO2_LO):
+            assert part == float(rest)                                   # the double nearest the rest
             rest -= mpmath.mpf(part)
-        assert trig.PIO2_3T == float(rest)
+        assert abs(rest) < mpmath.ldexp(1, -160)
         assert trig.INV_PIO2 == float(2 / mpmath.pi)
         assert trig.X_MAX == float(2**20 * mpmath.pi / 2)
+
+
+def test_fma_rounds_once():
+    from numba import njit
+
+    from beetleleg_gen.solvers.fused import fma
+
+    f = njit(lambda a, b, c: fma(a, b, c))
+    with mpmath.workprec(200):
+        assert f(0.1, 10.0, -1.0) == float(mpmath.mpf(0.1) * 10 - 1) == 2.0**-54   # lost by a*b + c
+    assert 0.1 * 10.0 - 1.0 == 0.0
+    a = 1.0 + 2.0**-30
+    assert f(a, a, -1.0) == 2.0**-29 + 2.0**-60                          # exact here: a*a rounds off 2**-60
+
+
+def test_same_bits_on_a_cpu_without_fma():
+    """A generic x86-64 target has no FMA instruction: LLVM calls the C library's fma, also correctly
+    rounded, so every result is the same (checked in a child process compiled for that target)."""
+    import subprocess
+    import sys
+
+    xs = np.linspace(-100.0, 100.0, 1001)
+    s, c = _both(xs)
+    code = ("import numpy as np, sys; from beetleleg_gen.solvers import trig\n"
+            "xs = np.linspace(-100.0, 100.0, 1001); s = np.empty_like(xs); c = np.empty_like(xs)\n"
+            "trig.sin_array(xs, s); trig.cos_array(xs, c); sys.stdout.write((s.tobytes() + c.tobytes()).hex())")
+    env = {**__import__("os").environ, "NUMBA_CPU_NAME": "x86-64", "NUMBA_CPU_FEATURES": ""}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert bytes.fromhex(out.stdout) == s.tobytes() + c.tobytes()
 
 
 def test_polynomials_approximate_sin_and_cos_to_below_2_to_minus_57_relative():

@@ -6,8 +6,8 @@ batch drivers: ``beetleleg_gen/derive/templates/solver/``). What does not depend
 the model lives here and is called from those kernels: the in-step root finder
 (:mod:`.roots`), the torque tuner's scan and Brent refinement (:mod:`.tuning`),
 the interface layouts both sides share (:mod:`.layout`), and a sin/cos that LLVM
-can vectorise, identical on every machine (:mod:`.trig`; opt-in:
-``CodegenConfig(trig="poly")``).
+can vectorise, identical on every machine (:mod:`.trig`, with the fused multiply-add of
+:mod:`.fused`; opt-in: ``CodegenConfig(trig="poly")``).
 
 numba caches a compiled kernel together with the code it calls but checks only
 the kernel's own file for changes. So the generated modules record
@@ -25,7 +25,7 @@ from pathlib import Path
 __all__ = ["SOURCES", "source_hash"]
 
 #: the modules of this package that generated kernels compile against
-SOURCES = ("layout.py", "roots.py", "tuning.py", "trig.py", "dopri.py")
+SOURCES = ("layout.py", "roots.py", "tuning.py", "fused.py", "trig.py", "dopri.py")
 
 
 def source_hash() -> str:

@@ -7,18 +7,22 @@ no branch, no table -- so inlined into a loop LLVM turns them into packed (ymm/z
 and every machine computes the same bits: the scalar and the lane kernels that use them are
 bit-identical to each other.
 
-The method (fdlibm's, restated branch-free):
+The method (fdlibm's kernels, with a branch-free reduction that uses fused multiply-adds,
+:func:`beetleleg_gen.solvers.fused.fma`: one rounding each, so the same bits everywhere):
 
-1. **Reduction.** ``k = rint(x * 2/pi)`` (the 1.5 * 2**52 rounding trick: round to nearest even,
-   no call) and ``r = x - k*pi/2`` in three Cody--Waite steps with :data:`PIO2_1`, :data:`PIO2_2`,
-   :data:`PIO2_3` (the leading 33 bits of each successive remainder of pi/2, so ``k * PIO2_i`` is
-   exact for ``|k| < 2**20``), each step carrying its rounding error into a tail, which gives ``r``
-   as a double-double ``r + rt`` to about 2**-150 relative to pi/2 -- enough for every double below
-   :data:`X_MAX` (the worst case there, the double nearest a multiple of pi/2, cancels 61 bits).
+1. **Reduction.** ``k = rint(x * 2/pi)`` (``fma(x, 2/pi, 1.5 * 2**52) - 1.5 * 2**52``: round to
+   nearest even, no call) and ``r = x - k*pi/2`` with pi/2 = :data:`PIO2_HI` + :data:`PIO2_MID` +
+   :data:`PIO2_LO` (each the double nearest the rest of pi/2). ``fma(-k, PIO2_HI, x)`` is exact
+   (the exact difference is a multiple of 2**-53 below 1 in magnitude), the product ``k*PIO2_MID``
+   is split exactly into ``m + me`` by one more fma, and Knuth's TwoSum carries the rounding error
+   of the subtraction into a tail: ``r + rt`` is a double-double to about 2**-140 relative to
+   pi/2 -- enough for every double below :data:`X_MAX` (the worst case there, the double nearest
+   a multiple of pi/2, cancels 61 bits).
 2. **Kernels** on ``|r| <= pi/4``: sin by a degree-13 odd polynomial, cos by a degree-14 even
-   one, fdlibm's minimax coefficients (error of the polynomials below 2**-57 relative), the tail
-   ``rt`` added in first order; cos's ``1 - r*r/2`` formed exactly (``w = 1 - hz`` plus the
-   rounding error ``(1 - w) - hz``), which is what keeps it within an ulp without fdlibm's branch.
+   one, fdlibm's minimax coefficients (error of the polynomials below 2**-57 relative) in
+   Horner's form with fused multiply-adds, the tail ``rt`` added in first order; cos's
+   ``1 - r*r/2`` formed exactly (``w = 1 - hz`` plus the rounding error ``(1 - w) - hz``), which
+   is what keeps it within an ulp without fdlibm's branch.
 3. **Quadrant.** ``k mod 4`` picks sin or cos of ``r`` and the sign, by selects (``a if c else b``
    on floats compiles to a ``select``, vectorisable), never by a branch.
 
@@ -47,17 +51,17 @@ import math
 
 from numba import njit
 
-__all__ = ["vsincos", "vsin", "vcos", "ssincos", "ssin", "scos", "X_MAX", "INV_PIO2", "PIO2_1", "PIO2_2", "PIO2_3", "PIO2_3T",
+from beetleleg_gen.solvers.fused import fma
+
+__all__ = ["vsincos", "vsin", "vcos", "ssincos", "ssin", "scos", "X_MAX", "INV_PIO2", "PIO2_HI", "PIO2_MID", "PIO2_LO",
            "SIN_COEFFS", "COS_COEFFS", "sin_array", "cos_array"]
 
 #: 2/pi rounded to double
 INV_PIO2 = float.fromhex("0x1.45f306dc9c883p-1")
-#: pi/2 ~ PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T: PIO2_1 the leading 33 bits of pi/2, PIO2_2 those of the
-#: remainder, PIO2_3 those of the next (so k * PIO2_i is exact for |k| < 2**20), PIO2_3T the rest rounded
-PIO2_1 = float.fromhex("0x1.921fb54400000p+0")
-PIO2_2 = float.fromhex("0x1.0b4611a600000p-34")
-PIO2_3 = float.fromhex("0x1.3198a2e000000p-69")
-PIO2_3T = float.fromhex("0x1.b839a252049c1p-104")
+#: pi/2 ~ PIO2_HI + PIO2_MID + PIO2_LO, each the double nearest what the ones before leave of pi/2
+PIO2_HI = float.fromhex("0x1.921fb54442d18p+0")
+PIO2_MID = float.fromhex("0x1.1a62633145c07p-54")
+PIO2_LO = float.fromhex("-0x1.f1976b7ed8fbcp-110")
 #: the reduction is exact for |x| below this: 2**20 * pi/2 (rad)
 X_MAX = 1647099.3291652855
 #: rint(t) = (t + ROUND) - ROUND for |t| < 2**51 in round-to-nearest
@@ -97,30 +101,26 @@ def vsincos(x):
     >>> vsincos(1.0) == (0.8414709848078965, 0.5403023058681398)
     True
     """
-    # reduction: x = k pi/2 + r + rt, |r| <= ~pi/4 (k * PIO2_i exact for |k| < 2**20)
-    k = (x * INV_PIO2 + _ROUND) - _ROUND
-    r1 = x - k * PIO2_1                    # exact: Sterbenz, and k * PIO2_1 is exact
-    m = k * PIO2_2                         # r1 - m = a + e2 exactly (Knuth's TwoSum, any order)
-    a = r1 - m
+    # reduction: x = k pi/2 + r + rt, |r| <= ~pi/4
+    k = fma(x, INV_PIO2, _ROUND) - _ROUND
+    r1 = fma(-k, PIO2_HI, x)               # exact: a multiple of 2**-53 below 1
+    m = k * PIO2_MID
+    me = fma(k, PIO2_MID, -m)              # k * PIO2_MID = m + me exactly
+    a = r1 - m                             # r1 - m = a + e exactly (Knuth's TwoSum, any order)
     bb = r1 - a
-    e2 = (r1 - (a + bb)) + (bb - m)
-    m = k * PIO2_3                         # a - m = b + e3 exactly
-    b = a - m
-    bb = a - b
-    e3 = (a - (b + bb)) + (bb - m)
-    tail = (e2 + e3) - k * PIO2_3T
-    r = b + tail
-    rt = (b - r) + tail
-    # kernels on |r| <= pi/4, the tail rt in first order
+    e = (r1 - (a + bb)) + (bb - m)
+    tail = (e - me) - k * PIO2_LO
+    r = a + tail
+    rt = (a - r) + tail
+    # kernels on |r| <= pi/4 (Horner, fused), the tail rt in first order
     z = r * r
-    w = z * z
     v = z * r
-    ps = _S2 + z * (_S3 + z * _S4) + z * w * (_S5 + z * _S6)
-    s = r - ((z * (0.5 * rt - v * ps) - rt) - v * _S1)
-    pc = z * (_C1 + z * (_C2 + z * _C3)) + w * w * (_C4 + z * (_C5 + z * _C6))
+    ps = fma(z, fma(z, fma(z, fma(z, _S6, _S5), _S4), _S3), _S2)
+    s = r - fma(-v, _S1, fma(z, fma(-v, ps, 0.5 * rt), -rt))
+    pc = z * fma(z, fma(z, fma(z, fma(z, fma(z, _C6, _C5), _C4), _C3), _C2), _C1)
     hz = 0.5 * z
     w = 1.0 - hz
-    c = w + (((1.0 - w) - hz) + (z * pc - r * rt))
+    c = w + (((1.0 - w) - hz) + fma(z, pc, -(r * rt)))
     # quadrant k mod 4 by selects (bitwise | of comparisons: a short-circuit `or` is a branch, which can
     # keep a large loop around this from vectorising)
     q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)      # k - 4 rint(k/4): -2, -1, 0, 1 or 2
