@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 7ba44865f8cca282d16136f0a483108a19898a5a304f130f29603981063b9a19 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 0527171e1d607e6577fba3fb1571966eb68c40c4ecda0502600cc79f7a5e30d9 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,9 +39,9 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '7ba44865f8cca282d16136f0a483108a19898a5a304f130f29603981063b9a19'
+INPUTS_SHA256 = '0527171e1d607e6577fba3fb1571966eb68c40c4ecda0502600cc79f7a5e30d9'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '27eee8edd891a780a3b4625ef1e785e3aeb992ccb26b27a887a44e17cc142607'
+SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 fb904816b95bfe7669d5ada558ba9d27343b6d97e5af3f50db71482764ab871f (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 11476d3cc4c4e2ee4f1c0ff31e79bd8998f2e9de24d1ccb3fb3d73e611e52059 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,9 +39,9 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'fb904816b95bfe7669d5ada558ba9d27343b6d97e5af3f50db71482764ab871f'
+INPUTS_SHA256 = '11476d3cc4c4e2ee4f1c0ff31e79bd8998f2e9de24d1ccb3fb3d73e611e52059'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '27eee8edd891a780a3b4625ef1e785e3aeb992ccb26b27a887a44e17cc142607'
+SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
 N_JOINTS = 3
 N_STATE = 6

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 59dd3bf60a2a4b2e57696b1bb671e335b21b9f7f650ad8aee207029a01fc87f4 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 709cf9c79995d6579b01d699c090cb1576fceaf4cf251a1cc9fc71e8e4f7f6de (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,9 +39,9 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '59dd3bf60a2a4b2e57696b1bb671e335b21b9f7f650ad8aee207029a01fc87f4'
+INPUTS_SHA256 = '709cf9c79995d6579b01d699c090cb1576fceaf4cf251a1cc9fc71e8e4f7f6de'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '27eee8edd891a780a3b4625ef1e785e3aeb992ccb26b27a887a44e17cc142607'
+SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
 N_JOINTS = 2
 N_STATE = 4

@@ -103,6 +103,7 @@ def vsincos(x):
     """
     # reduction: x = k pi/2 + r + rt, |r| <= ~pi/4
     k = fma(x, INV_PIO2, _ROUND) - _ROUND
+    k = k if abs(x) < X_MAX else math.nan    # beyond, as for inf and NaN: every result NaN
     r1 = fma(-k, PIO2_HI, x)               # exact: a multiple of 2**-53 below 1
     m = k * PIO2_MID
     me = fma(k, PIO2_MID, -m)              # k * PIO2_MID = m + me exactly
@@ -123,16 +124,15 @@ def vsincos(x):
     c = w + (((1.0 - w) - hz) + fma(z, pc, -(r * rt)))
     # quadrant k mod 4 by selects (bitwise | of comparisons: a short-circuit `or` is a branch, which can
     # keep a large loop around this from vectorising)
-    q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)      # k - 4 rint(k/4): -2, -1, 0, 1 or 2
-    q = q + 4.0 if q < 0.0 else q                      # 0, 1, 2, 3
-    swap = (q == 1.0) | (q == 3.0)
+    j = fma(-4.0, fma(k, 0.25, _ROUND) - _ROUND, k)   # k - 4 rint(k/4), exactly: -2, -1, 0, 1 or 2
+    aj = abs(j)
+    swap = aj == 1.0                                  # k odd: sine and cosine trade places
+    two = aj == 2.0
     sv = c if swap else s
     cv = s if swap else c
-    sv = -sv if q >= 2.0 else sv
-    cv = -cv if (q == 1.0) | (q == 2.0) else cv
-    sv = x if x == 0.0 else sv             # keeps the sign of zero
-    inside = abs(x) < X_MAX
-    return (sv if inside else math.nan), (cv if inside else math.nan)
+    sv = -sv if (j < 0.0) | two else sv               # k mod 4 in {2, 3}
+    cv = -cv if (j > 0.0) | two else cv               # k mod 4 in {1, 2}
+    return (x if x == 0.0 else sv), cv                # x == 0.0: keeps the sign of zero
 
 
 @njit(cache=False, inline='always')
