@@ -17,6 +17,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass
@@ -36,6 +37,7 @@ from beetleleg_gen.solvers.layout import AUX_FIELDS
 
 __all__ = [
     "CodegenConfig",
+    "DEFAULT_LANE_WIDTH",
     "GENERATED_DIR",
     "GENERATOR_SOURCES",
     "TEMPLATE_DIR",
@@ -54,6 +56,8 @@ MODEL_TEMPLATE = "model.py.jinja"
 TRIG_FUNCTIONS = {"libm": ("math.sin", "math.cos"), "poly": ("ssin", "scos", "ssincos")}
 #: the lane kernel's right-hand sides call the same functions inlined into numba's IR (vectorisable)
 _LANE_TRIG = {"ssincos": "vsincos", "ssin": "vsin", "scos": "vcos"}
+#: CodegenConfig.lane_width with trig="poly" unless given: 8 float64 = one AVX-512 register, two AVX2 ones
+DEFAULT_LANE_WIDTH = 8
 INIT_TEMPLATE = "init.py.jinja"
 
 
@@ -84,16 +88,18 @@ class CodegenConfig:
         Batch kernels deal cases round-robin to this many lanes before prange
         splits the lanes among threads (load balance; results do not depend on it).
     trig : str
-        The sine and cosine of the joint angles in the model's algebra: ``"libm"`` --
-        ``math.sin``/``math.cos`` (the C library's; never vectorised); ``"poly"`` --
+        The sine and cosine of the joint angles in the model's algebra: ``"poly"`` (the default) --
         :func:`beetleleg_gen.solvers.trig.ssincos` (``ssin``, ``scos`` where only one is used;
         within 1 ulp, branch-free, the same bits on every machine), called; the lane kernel's own
-        copies of the right-hand sides inline the same arithmetic (``vsincos``), which vectorises.
-        Results differ from ``"libm"`` in the last bits.
-    lane_width : int
+        copies of the right-hand sides inline the same arithmetic (``vsincos``), which vectorises;
+        ``"libm"`` -- ``math.sin``/``math.cos`` (the C library's: its last bits depend on the glibc,
+        and never vectorised). Results of the two differ in the last bits.
+    lane_width : int or None
         0: no lane kernel. W > 0 (needs ``trig="poly"``): the module also has ``run_batch_lanes``,
-        W cases per block in lock-step in vector registers (8 float64 = AVX-512, 4 = AVX2), every
-        case's result bit for bit run()'s (``derive/templates/solver/lanes.jinja``).
+        W cases per block in lock-step in vector registers (8 float64 = one AVX-512 register or two
+        AVX2 ones), every case's result bit for bit run()'s (``derive/templates/solver/lanes.jinja``).
+        None (the default): 8 with ``trig="poly"``, 0 with ``"libm"``. A model with muscles gets no
+        lane kernel (not yet written for them): its batches run the scalar kernel.
     mass_pivot_rtol : float
         The mass matrix a right-hand side solves counts as positive definite when each pivot of
         its elimination exceeds this times its diagonal entry (rounding leaves about 1e-15 of it);
@@ -112,14 +118,16 @@ class CodegenConfig:
     inline_cores: bool = True
     batch_lanes: int = 64
     mass_pivot_rtol: float = 1e-12
-    trig: str = "libm"
-    lane_width: int = 0
+    trig: str = "poly"
+    lane_width: int | None = None
     hybrid_max_zero_phases: int = 16
     hybrid_max_transitions: int = 100_000
 
     def __post_init__(self):
         if self.trig not in TRIG_FUNCTIONS:
             raise ValueError(f"CodegenConfig.trig must be one of {sorted(TRIG_FUNCTIONS)}, not {self.trig!r}")
+        if self.lane_width is None:
+            object.__setattr__(self, "lane_width", DEFAULT_LANE_WIDTH if self.trig == "poly" else 0)
         if self.lane_width < 0 or (self.lane_width and self.trig != "poly"):
             raise ValueError("CodegenConfig.lane_width > 0 needs trig='poly' (libm's sin and cos never "
                              f"vectorise); got lane_width={self.lane_width!r}, trig={self.trig!r}")
@@ -388,8 +396,8 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
     mus = ch.muscles
     nm = len(mus)
     if nm:
-        if config.lane_width:
-            raise ValueError("the lane kernel (CodegenConfig.lane_width) does not take muscles yet")
+        if config.lane_width:       # the lane kernel does not take muscles yet: the scalar batch kernel runs them
+            config = dataclasses.replace(config, lane_width=0)
         outs = []
         for k in range(nm):
             outs += [(f"out[{k}, 0]", mus.length[k]), (f"out[{k}, 1]", mus.velocity[k]),

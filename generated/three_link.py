@@ -3,8 +3,9 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 0527171e1d607e6577fba3fb1571966eb68c40c4ecda0502600cc79f7a5e30d9 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 56b9c1c2ddf8a2312e42a0f551219911ec025116cf249f9efab9dac5a6e8b076 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
+Options:   CodegenConfig(trig='poly', lane_width=8)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
 (g*cm^2/s^2), energy erg.
@@ -27,6 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from beetleleg_gen.solvers import roots, tuning
+from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos  # noqa: F401 -- not all used
 from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the interface of this module
     AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_GRF_X_DYN, AUX_GRF_Y_DYN, AUX_HOLD_TORQUE, AUX_MASS_OK,
     EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES, N_AUX, N_OUT, N_TUNE, OUT_FIELDS, OUT_FRICTION_RATIO_MAX,
@@ -39,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '0527171e1d607e6577fba3fb1571966eb68c40c4ecda0502600cc79f7a5e30d9'
+INPUTS_SHA256 = '56b9c1c2ddf8a2312e42a0f551219911ec025116cf249f9efab9dac5a6e8b076'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -202,10 +204,8 @@ def mass_matrix(q, p):
     m1 = p[3]
     m2 = p[4]
     m3 = p[5]
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
-    s3 = math.sin(q[2])
-    c3 = math.cos(q[2])
+    s2, c2 = ssincos(q[1])
+    s3, c3 = ssincos(q[2])
     c23 = c2*c3 - s2*s3
     x0 = l1*l1
     x1 = c2*l1*l2
@@ -244,10 +244,8 @@ def velocity_terms(q, qd, p):
     dtheta1 = qd[0]
     dtheta2 = qd[1]
     dtheta3 = qd[2]
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
-    s3 = math.sin(q[2])
-    c3 = math.cos(q[2])
+    s2, c2 = ssincos(q[1])
+    s3, c3 = ssincos(q[2])
     s23 = s2*c3 + c2*s3
     x0 = l2*s2
     x1 = l1*m2*x0
@@ -287,12 +285,9 @@ def gravity_terms(q, p):
     m2 = p[4]
     m3 = p[5]
     g = p[6]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
-    s3 = math.sin(q[2])
-    c3 = math.cos(q[2])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
+    s3, c3 = ssincos(q[2])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     c123 = c12*c3 - s12*s3
@@ -324,12 +319,9 @@ def energy(y, p):
     dtheta1 = y[3]
     dtheta2 = y[4]
     dtheta3 = y[5]
-    s1 = math.sin(y[0])
-    c1 = math.cos(y[0])
-    s2 = math.sin(y[1])
-    c2 = math.cos(y[1])
-    s3 = math.sin(y[2])
-    c3 = math.cos(y[2])
+    s1, c1 = ssincos(y[0])
+    s2, c2 = ssincos(y[1])
+    s3, c3 = ssincos(y[2])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     c23 = c2*c3 - s2*s3
@@ -369,12 +361,9 @@ def body_position(q, p):
     l1 = p[0]
     l2 = p[1]
     l3 = p[2]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
-    s3 = math.sin(q[2])
-    c3 = math.cos(q[2])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
+    s3, c3 = ssincos(q[2])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     s123 = s12*c3 + c12*s3
@@ -395,12 +384,9 @@ def body_velocity(y, p):
     dtheta1 = y[3]
     dtheta2 = y[4]
     dtheta3 = y[5]
-    s1 = math.sin(y[0])
-    c1 = math.cos(y[0])
-    s2 = math.sin(y[1])
-    c2 = math.cos(y[1])
-    s3 = math.sin(y[2])
-    c3 = math.cos(y[2])
+    s1, c1 = ssincos(y[0])
+    s2, c2 = ssincos(y[1])
+    s3, c3 = ssincos(y[2])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     s123 = s12*c3 + c12*s3
@@ -422,12 +408,9 @@ def joint_positions(q, p):
     l1 = p[0]
     l2 = p[1]
     l3 = p[2]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
-    s3 = math.sin(q[2])
-    c3 = math.cos(q[2])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
+    s3, c3 = ssincos(q[2])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     s123 = s12*c3 + c12*s3
@@ -496,12 +479,9 @@ def _deriv_free(u0, u1, u2, u3, u4, u5, P, T):
     dtheta1 = u3
     dtheta2 = u4
     dtheta3 = u5
-    s1 = math.sin(u0)
-    c1 = math.cos(u0)
-    s2 = math.sin(u1)
-    c2 = math.cos(u1)
-    s3 = math.sin(u2)
-    c3 = math.cos(u2)
+    s1, c1 = ssincos(u0)
+    s2, c2 = ssincos(u1)
+    s3, c3 = ssincos(u2)
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     s23 = s2*c3 + c2*s3
@@ -604,12 +584,206 @@ def _deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
     T3 = T[2]
     dtheta1 = u3
     dtheta2 = u4
-    s1 = math.sin(u0)
-    c1 = math.cos(u0)
-    s2 = math.sin(u1)
-    c2 = math.cos(u1)
-    s3 = math.sin(u2)
-    c3 = math.cos(u2)
+    s1, c1 = ssincos(u0)
+    s2, c2 = ssincos(u1)
+    s3, c3 = ssincos(u2)
+    s12 = s1*c2 + c1*s2
+    c12 = c1*c2 - s1*s2
+    s23 = s2*c3 + c2*s3
+    c23 = c2*c3 - s2*s3
+    s123 = s12*c3 + c12*s3
+    c123 = c12*c3 - s12*s3
+    x0 = l1*l1
+    x1 = l1*l2
+    x2 = c2*x1
+    x3 = m2*x2
+    x4 = m3*x2
+    x5 = l3*m3
+    x6 = l1*x5
+    x7 = c23*x6
+    x8 = l2*l2
+    x9 = l3*l3*m3
+    x10 = c3*l2*x5
+    x11 = (0.25)*m2*x8 + m3*x8 + 2.0*x10 + x9
+    x12 = -x7
+    x13 = c1*l1
+    x14 = g*m2
+    x15 = g*m3
+    x16 = c123*l3
+    x17 = x15*x16
+    x18 = s2*x1
+    x19 = m2*x18
+    x20 = dtheta1*dtheta2
+    x21 = dtheta2*dtheta2
+    x22 = m3*x18
+    x23 = s23*x6
+    x24 = 2.0*x20
+    x25 = (0.5)*x19
+    x26 = c12*l2
+    x27 = dtheta1*dtheta1
+    x28 = x17 + x23*x27
+    x29 = x10 + x9
+    M00 = (0.25)*m1*x0 + m2*x0 + m3*x0 + x11 - x3 - 2.0*x4 - 2.0*x7
+    M01 = x11 + x12 - 0.5*x3 - x4
+    M11 = x11
+    b0 = T1 + (0.5)*c12*g*l2*m2 + c12*g*l2*m3 - 0.5*g*m1*x13 - x13*x14 - x13*x15 + x17 - x19*x20 - x21*x22 - x21*x23 - x21*x25 - x22*x24 - x23*x24
+    b1 = T2 + (0.5)*x14*x26 + x15*x26 + x22*x27 + x25*x27 + x28
+    Mj0 = x12 + x29
+    Mj1 = x29
+    hj = -T3 + 2.0*dtheta1*dtheta2*l2*l3*m3*s3 + l2*l3*m3*s3*x21 + l2*l3*m3*s3*x27 - x28
+    bx = c1*l1 - x16 - x26
+    by = l1*s1 - l2*s12 - l3*s123
+    z0 = 1.0/(M00)
+    z1 = -M01*M01*z0 + M11
+    z2 = (-M01*b0*z0 + b1)/z1
+    a0 = z0*(-M01*z2 + b0)
+    a1 = z2
+    mass_bad = (M00 <= 0.0) | (z1 <= MASS_PIVOT_RTOL*M11)
+    mass_ok = 0.0 if mass_bad else 1.0
+    a0 = math.nan if mass_bad else a0
+    a1 = math.nan if mass_bad else a1
+    hold = Mj0*a0 + Mj1*a1 + hj
+    f0 = a0 + a1
+    f1 = (dtheta1 + dtheta2)*(dtheta1 + dtheta2)
+    f2 = l3*m3
+    f3 = (0.5)*l2*m2 + l2*m3
+    f4 = dtheta1*dtheta1
+    f5 = (0.5)*l1*m1 + l1*m2 + l1*m3
+    fx = f2*(c123*f1 + f0*s123) + f3*(c12*f1 + f0*s12) + f5*(-a0*s1 - c1*f4)
+    fy = f2*(-c123*f0 + f1*s123) + f3*(-c12*f0 + f1*s12) + f5*(a0*c1 - f4*s1) + g*(m1 + m2 + m3)
+    return (u3, u4, 0.0, a0, a1, 0.0), (hold, bx, by, mass_ok, fx, fy)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+def _lanes_deriv_free(u0, u1, u2, u3, u4, u5, P, T):
+    """All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)
+    and aux = (0, body x (cm), body y (cm), mass_ok, ground force on the foot x, y (dyne)); P
+    parameters, T joint torques (dyne*cm), as tuples. mass_ok 0.0 (M not positive definite,
+    MASS_PIVOT_RTOL): the accelerations and the ground force are NaN.
+    The lane kernel's copy: the same arithmetic, sin and cos inlined (vectorisable)."""
+    # ops: 25 add, 7 div, 87 mul, 1 neg, 6 pow, 24 sub; solve: 3 div, 15 mul, 3 pow, 11 sub; ground force: 16 add, 2 div, 25 mul, 1 neg, 3 pow, 4 sub
+    l1 = P[0]
+    l2 = P[1]
+    l3 = P[2]
+    m1 = P[3]
+    m2 = P[4]
+    m3 = P[5]
+    g = P[6]
+    T1 = T[0]
+    T2 = T[1]
+    T3 = T[2]
+    dtheta1 = u3
+    dtheta2 = u4
+    dtheta3 = u5
+    s1, c1 = vsincos(u0)
+    s2, c2 = vsincos(u1)
+    s3, c3 = vsincos(u2)
+    s12 = s1*c2 + c1*s2
+    c12 = c1*c2 - s1*s2
+    s23 = s2*c3 + c2*s3
+    c23 = c2*c3 - s2*s3
+    s123 = s12*c3 + c12*s3
+    c123 = c12*c3 - s12*s3
+    x0 = l1*l1
+    x1 = l1*l2
+    x2 = c2*x1
+    x3 = m2*x2
+    x4 = m3*x2
+    x5 = l3*m3
+    x6 = l1*x5
+    x7 = c23*x6
+    x8 = l2*l2
+    x9 = l3*l3*m3
+    x10 = l2*x5
+    x11 = c3*x10
+    x12 = (0.25)*m2*x8 + m3*x8 + 2.0*x11 + x9
+    x13 = -x7
+    x14 = x11 + x9
+    x15 = c1*l1
+    x16 = g*m2
+    x17 = g*m3
+    x18 = s2*x1
+    x19 = m2*x18
+    x20 = dtheta1*dtheta2
+    x21 = dtheta2*dtheta2
+    x22 = m3*x18
+    x23 = s23*x6
+    x24 = dtheta3*dtheta3
+    x25 = 2.0*x20
+    x26 = 2.0*dtheta3
+    x27 = x23*x26
+    x28 = (0.5)*x19
+    x29 = c12*l2
+    x30 = dtheta1*dtheta1
+    x31 = s3*x10
+    x32 = x26*x31
+    x33 = c123*l3
+    x34 = x17*x33 + x23*x30
+    M00 = (0.25)*m1*x0 + m2*x0 + m3*x0 + x12 - x3 - 2.0*x4 - 2.0*x7
+    M01 = x12 + x13 - 0.5*x3 - x4
+    M02 = x13 + x14
+    M11 = x12
+    M12 = x14
+    M22 = x9
+    b0 = T1 + (0.5)*c12*g*l2*m2 + c12*g*l2*m3 + c123*g*l3*m3 + 2.0*dtheta1*dtheta3*l2*l3*m3*s3 - dtheta1*x27 + 2.0*dtheta2*dtheta3*l2*l3*m3*s3 - dtheta2*x27 - 0.5*g*m1*x15 + l2*l3*m3*s3*x24 - x15*x16 - x15*x17 - x19*x20 - x21*x22 - x21*x23 - x21*x28 - x22*x25 - x23*x24 - x23*x25
+    b1 = T2 + dtheta1*x32 + dtheta2*x32 + (0.5)*x16*x29 + x17*x29 + x22*x30 + x24*x31 + x28*x30 + x34
+    b2 = T3 - x21*x31 - x25*x31 - x30*x31 + x34
+    bx = c1*l1 - x29 - x33
+    by = l1*s1 - l2*s12 - l3*s123
+    z0 = 1.0/(M00)
+    z1 = M01*z0
+    z2 = -M02*z1 + M12
+    z3 = -M01*M01*z0 + M11
+    z4 = 1.0/(z3)
+    z5 = -M02*M02*z0 + M22 - z2*z2*z4
+    z6 = b0*z1
+    z7 = (-M02*b0*z0 + b2 - z2*z4*(b1 - z6))/z5
+    z8 = z4*(b1 - z2*z7 - z6)
+    a0 = z0*(-M01*z8 - M02*z7 + b0)
+    a1 = z8
+    a2 = z7
+    mass_bad = (M00 <= 0.0) | (z3 <= MASS_PIVOT_RTOL*M11) | (z5 <= MASS_PIVOT_RTOL*M22)
+    mass_ok = 0.0 if mass_bad else 1.0
+    a0 = math.nan if mass_bad else a0
+    a1 = math.nan if mass_bad else a1
+    a2 = math.nan if mass_bad else a2
+    f0 = a0 + a1
+    f1 = a2 + f0
+    f2 = dtheta1 + dtheta2
+    f3 = (dtheta3 + f2)*(dtheta3 + f2)
+    f4 = l3*m3
+    f5 = (0.5)*l2*m2 + l2*m3
+    f6 = f2*f2
+    f7 = dtheta1*dtheta1
+    f8 = (0.5)*l1*m1 + l1*m2 + l1*m3
+    fx = f4*(c123*f3 + f1*s123) + f5*(c12*f6 + f0*s12) + f8*(-a0*s1 - c1*f7)
+    fy = f4*(-c123*f1 + f3*s123) + f5*(-c12*f0 + f6*s12) + f8*(a0*c1 - f7*s1) + g*(m1 + m2 + m3)
+    return (u3, u4, u5, a0, a1, a2), (0.0, bx, by, mass_ok, fx, fy)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+def _lanes_deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
+    """Joint 3 locked (its rate must be 0). Returns (dy, aux): dy/dt of the state and
+    aux = (torque needed to hold joint 3 (dyne*cm, thesis A.4), body x (cm), body y (cm),
+    mass_ok: 0.0 when the free joints' mass matrix is not positive definite, accelerations NaN,
+    ground force on the foot x, y (dyne; joint 3's acceleration 0)).
+    The lane kernel's copy: the same arithmetic, sin and cos inlined (vectorisable)."""
+    # ops: 20 add, 7 div, 69 mul, 1 neg, 5 pow, 20 sub; solve: 2 div, 5 mul, 1 pow, 3 sub; ground force: 14 add, 2 div, 25 mul, 1 neg, 2 pow, 4 sub
+    l1 = P[0]
+    l2 = P[1]
+    l3 = P[2]
+    m1 = P[3]
+    m2 = P[4]
+    m3 = P[5]
+    g = P[6]
+    T1 = T[0]
+    T2 = T[1]
+    T3 = T[2]
+    dtheta1 = u3
+    dtheta2 = u4
+    s1, c1 = vsincos(u0)
+    s2, c2 = vsincos(u1)
+    s3, c3 = vsincos(u2)
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     s23 = s2*c3 + c2*s3
@@ -2014,4 +2188,374 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
         for i in range(lane, n, lanes):
             tune_one_dopri5(mode, y0s[i], ps[i], t_fs[i], settings, rtol, atol, t_max, grid, tol_mm, tol_T2, maxiter,
                      y_ends[i], results[i])
+
+
+
+#: lanes of one block: cases in lock-step, the loops over them vectorised (CodegenConfig.lane_width)
+LANE_WIDTH = 8
+#: rows of a block's lane buffer (one float64 row of LANE_WIDTH per quantity), and where each starts:
+#: state, its slope, a stage's slope, the RK4 sum, a stage's point, its aux, the state's aux, the
+#: state's and the new state's constraints, parameters, torques, t_f, steps taken, case (-1 idle), fired,
+#: the least vertical ground force on the foot so far (dyne) and the greatest |F_x|/F_y (run()'s tracking)
+LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_ACC, LANE_ROW_U = 0, 6, 12, 18, 24
+LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 30, 36, 42, 54
+LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 66, 73, 76, 77
+LANE_ROW_CASE, LANE_ROW_FIRED, LANE_ROW_FMIN, LANE_ROW_RMAX = 78, 79, 80, 81
+LANE_ROWS = 82
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_copy(B, dst, src, rows):
+    """Rows src.. of the lane buffer B copied to rows dst.."""
+    for r in range(rows):
+        for l in range(LANE_WIDTH):
+            B[(dst + r) * LANE_WIDTH + l] = B[(src + r) * LANE_WIDTH + l]
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_stage_free(B, c, w):
+    """One RK4 stage of every lane, run mode free: the point u = y + c k (k: LANE_ROW_K), its slope
+    to LANE_ROW_K, u to LANE_ROW_U, its aux to LANE_ROW_X, and the sum acc += w k -- _advance's
+    arithmetic, lane by lane (the loop over the lanes is what LLVM vectorises)."""
+    for l in range(LANE_WIDTH):
+        u0 = B[0 + l] + c * B[96 + l]
+        u1 = B[8 + l] + c * B[104 + l]
+        u2 = B[16 + l] + c * B[112 + l]
+        u3 = B[24 + l] + c * B[120 + l]
+        u4 = B[32 + l] + c * B[128 + l]
+        u5 = B[40 + l] + c * B[136 + l]
+        k, x = _lanes_deriv_free(u0, u1, u2, u3, u4, u5, (B[528 + l], B[536 + l], B[544 + l], B[552 + l], B[560 + l], B[568 + l], B[576 + l]), (B[584 + l], B[592 + l], B[600 + l]))
+        B[192 + l] = u0
+        B[96 + l] = k[0]
+        B[144 + l] = B[144 + l] + w * k[0]
+        B[200 + l] = u1
+        B[104 + l] = k[1]
+        B[152 + l] = B[152 + l] + w * k[1]
+        B[208 + l] = u2
+        B[112 + l] = k[2]
+        B[160 + l] = B[160 + l] + w * k[2]
+        B[216 + l] = u3
+        B[120 + l] = k[3]
+        B[168 + l] = B[168 + l] + w * k[3]
+        B[224 + l] = u4
+        B[128 + l] = k[4]
+        B[176 + l] = B[176 + l] + w * k[4]
+        B[232 + l] = u5
+        B[136 + l] = k[5]
+        B[184 + l] = B[184 + l] + w * k[5]
+        B[240 + l] = x[0]
+        B[248 + l] = x[1]
+        B[256 + l] = x[2]
+        B[264 + l] = x[3]
+        B[272 + l] = x[4]
+        B[280 + l] = x[5]
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_stage_locked(B, c, w):
+    """One RK4 stage of every lane, run mode locked: the point u = y + c k (k: LANE_ROW_K), its slope
+    to LANE_ROW_K, u to LANE_ROW_U, its aux to LANE_ROW_X, and the sum acc += w k -- _advance's
+    arithmetic, lane by lane (the loop over the lanes is what LLVM vectorises)."""
+    for l in range(LANE_WIDTH):
+        u0 = B[0 + l] + c * B[96 + l]
+        u1 = B[8 + l] + c * B[104 + l]
+        u2 = B[16 + l] + c * B[112 + l]
+        u3 = B[24 + l] + c * B[120 + l]
+        u4 = B[32 + l] + c * B[128 + l]
+        u5 = B[40 + l] + c * B[136 + l]
+        k, x = _lanes_deriv_locked(u0, u1, u2, u3, u4, u5, (B[528 + l], B[536 + l], B[544 + l], B[552 + l], B[560 + l], B[568 + l], B[576 + l]), (B[584 + l], B[592 + l], B[600 + l]))
+        B[192 + l] = u0
+        B[96 + l] = k[0]
+        B[144 + l] = B[144 + l] + w * k[0]
+        B[200 + l] = u1
+        B[104 + l] = k[1]
+        B[152 + l] = B[152 + l] + w * k[1]
+        B[208 + l] = u2
+        B[112 + l] = k[2]
+        B[160 + l] = B[160 + l] + w * k[2]
+        B[216 + l] = u3
+        B[120 + l] = k[3]
+        B[168 + l] = B[168 + l] + w * k[3]
+        B[224 + l] = u4
+        B[128 + l] = k[4]
+        B[176 + l] = B[176 + l] + w * k[4]
+        B[232 + l] = u5
+        B[136 + l] = k[5]
+        B[184 + l] = B[184 + l] + w * k[5]
+        B[240 + l] = x[0]
+        B[248 + l] = x[1]
+        B[256 + l] = x[2]
+        B[264 + l] = x[3]
+        B[272 + l] = x[4]
+        B[280 + l] = x[5]
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_step(mode, B, h):
+    """One RK4 step of every lane, as _advance: the new state, its slope and aux in LANE_ROW_U,
+    LANE_ROW_K, LANE_ROW_X."""
+    _lanes_copy(B, LANE_ROW_K, LANE_ROW_K1, N_STATE)
+    _lanes_copy(B, LANE_ROW_ACC, LANE_ROW_K1, N_STATE)
+    h6 = h / 6.0
+    for stage in range(4):
+        if stage < 3:
+            c = (1.0 if stage == 2 else 0.5) * h
+            w = 1.0 if stage == 2 else 2.0
+        else:
+            _lanes_copy(B, LANE_ROW_K, LANE_ROW_ACC, N_STATE)
+            c = h6
+            w = 0.0
+        if mode == MODE_FREE:
+            _lanes_stage_free(B, c, w)
+        elif True:
+            _lanes_stage_locked(B, c, w)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_check(B, L, nmax, lanes):
+    """The stop constraints of every lane's new state into LANE_ROW_GN; LANE_ROW_FIRED 1.0 where one
+    is <= 0 (or not a number) or the run reaches nmax steps, for lanes holding a case; where none is,
+    the new state's ground force on the foot updates LANE_ROW_FMIN / LANE_ROW_RMAX as run()'s
+    _foot_track does (by selects). (`lanes` is LANE_WIDTH, passed at run time: a constant trip count
+    lets LLVM unroll this small loop fully before it could vectorise it.)"""
+    for l in range(lanes):
+        gn = _constraints((B[192 + l], B[200 + l], B[208 + l], B[216 + l], B[224 + l], B[232 + l]), (B[240 + l], B[248 + l], B[256 + l], B[264 + l], B[272 + l], B[280 + l]), L, B[608 + l])
+        B[432 + l] = gn[0]
+        B[440 + l] = gn[1]
+        B[448 + l] = gn[2]
+        B[456 + l] = gn[3]
+        B[464 + l] = gn[4]
+        B[472 + l] = gn[5]
+        B[480 + l] = gn[6]
+        B[488 + l] = gn[7]
+        B[496 + l] = gn[8]
+        B[504 + l] = gn[9]
+        B[512 + l] = gn[10]
+        B[520 + l] = gn[11]
+        inside = (gn[0] > 0.0) & (gn[1] > 0.0) & (gn[2] > 0.0) & (gn[3] > 0.0) & (gn[4] > 0.0) & (gn[5] > 0.0) & (gn[6] > 0.0) & (gn[7] > 0.0) & (gn[8] > 0.0) & (gn[9] > 0.0) & (gn[10] > 0.0) & (gn[11] > 0.0)
+        fy = B[280 + l]
+        r = abs(B[272 + l]) / fy
+        fmin = B[640 + l]
+        rmax = B[648 + l]
+        B[640 + l] = fy if inside & (fy < fmin) else fmin
+        B[648 + l] = r if inside & (fy > 0.0) & (not r <= rmax) else rmax
+        ok = inside & (B[616 + l] + 1.0 < nmax)
+        fired = 0.0 if ok else 1.0
+        B[632 + l] = fired if B[624 + l] >= 0.0 else 0.0
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_write(i, s, x, reason, t_end, steps, fmin, rmax, y_ends, outs):
+    """Case i's final state and OUT_FIELDS (its start position was written when it started); fmin and
+    rmax: its tracked ground force on the foot (OUT_GRF_Y_MIN_DYN, OUT_FRICTION_RATIO_MAX)."""
+    for j in range(N_STATE):
+        y_ends[i, j] = s[j]
+    outs[i, OUT_REASON] = reason
+    outs[i, OUT_T_END_S] = t_end
+    outs[i, OUT_X_END_CM] = x[AUX_BODY_X_CM]
+    outs[i, OUT_Y_END_CM] = x[AUX_BODY_Y_CM]
+    outs[i, OUT_STEPS] = steps
+    outs[i, OUT_ROWS] = 0
+    outs[i, OUT_HOLD_TORQUE_END] = x[AUX_HOLD_TORQUE]
+    outs[i, OUT_GRF_Y_MIN_DYN] = fmin
+    outs[i, OUT_FRICTION_RATIO_MAX] = rmax
+    outs[i, OUT_REJECTED] = 0
+    outs[i, OUT_SLIP_EVENTS] = 0.0       # the lanes run no stick-slip (a continued run takes run_batch)
+    outs[i, OUT_SLIP_REVERSALS] = 0.0
+    outs[i, OUT_SLIP_TIME_S] = 0.0
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+    """Lane l takes the next case of cases[pos:] that does not stop at its start (those are written
+    at once, as run() ends them); with none left the lane idles (case -1). Returns the new pos."""
+    while pos < cases.shape[0]:
+        i = cases[pos]
+        pos += 1
+        s = (y0s[i][0], y0s[i][1], y0s[i][2], y0s[i][3], y0s[i][4], y0s[i][5],)
+        P = (ps[i][0], ps[i][1], ps[i][2], ps[i][3], ps[i][4], ps[i][5], ps[i][6],)
+        T = _torque_at(taus[i], 0, 0.0)[1]      # constant torques: a one-row table (the caller checks)
+        t_f = t_fs[i]
+        k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+        g = _constraints(s, x, L, t_f)
+        outs[i, OUT_X_START_CM] = x[AUX_BODY_X_CM]
+        outs[i, OUT_Y_START_CM] = x[AUX_BODY_Y_CM]
+        reason = REASON_NONE
+        for c in range(N_CON):
+            if g[c] <= 0.0:
+                reason = REASON_FIRST_STOP + c
+                break
+        if reason == REASON_NONE and nmax <= 0:
+            reason = REASON_MAX_TIME
+        fmin, rmax = _foot_track(math.inf, math.nan, x)
+        if reason != REASON_NONE:
+            _lanes_write(i, s, x, reason, 0.0, 0, fmin, rmax, y_ends, outs)
+            continue
+        B[0 + l] = s[0]
+        B[48 + l] = k1[0]
+        B[8 + l] = s[1]
+        B[56 + l] = k1[1]
+        B[16 + l] = s[2]
+        B[64 + l] = k1[2]
+        B[24 + l] = s[3]
+        B[72 + l] = k1[3]
+        B[32 + l] = s[4]
+        B[80 + l] = k1[4]
+        B[40 + l] = s[5]
+        B[88 + l] = k1[5]
+        B[288 + l] = x[0]
+        B[296 + l] = x[1]
+        B[304 + l] = x[2]
+        B[312 + l] = x[3]
+        B[320 + l] = x[4]
+        B[328 + l] = x[5]
+        B[336 + l] = g[0]
+        B[344 + l] = g[1]
+        B[352 + l] = g[2]
+        B[360 + l] = g[3]
+        B[368 + l] = g[4]
+        B[376 + l] = g[5]
+        B[384 + l] = g[6]
+        B[392 + l] = g[7]
+        B[400 + l] = g[8]
+        B[408 + l] = g[9]
+        B[416 + l] = g[10]
+        B[424 + l] = g[11]
+        B[528 + l] = P[0]
+        B[536 + l] = P[1]
+        B[544 + l] = P[2]
+        B[552 + l] = P[3]
+        B[560 + l] = P[4]
+        B[568 + l] = P[5]
+        B[576 + l] = P[6]
+        B[584 + l] = T[0]
+        B[592 + l] = T[1]
+        B[600 + l] = T[2]
+        B[608 + l] = t_f
+        B[640 + l] = fmin
+        B[648 + l] = rmax
+        B[616 + l] = 0.0
+        B[624 + l] = i
+        return pos
+    B[624 + l] = -1.0
+    return pos
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs):
+    """The run of lane l has stopped in its last step (or reached t_max): the end run() gives it --
+    non-finite state, stop located inside the step by _locate, the event modes -- written out."""
+    s = (B[0 + l], B[8 + l], B[16 + l], B[24 + l], B[32 + l], B[40 + l])
+    k1 = (B[48 + l], B[56 + l], B[64 + l], B[72 + l], B[80 + l], B[88 + l])
+    x = (B[288 + l], B[296 + l], B[304 + l], B[312 + l], B[320 + l], B[328 + l])
+    g = (B[336 + l], B[344 + l], B[352 + l], B[360 + l], B[368 + l], B[376 + l], B[384 + l], B[392 + l], B[400 + l], B[408 + l], B[416 + l], B[424 + l])
+    sn = (B[192 + l], B[200 + l], B[208 + l], B[216 + l], B[224 + l], B[232 + l])
+    xn = (B[240 + l], B[248 + l], B[256 + l], B[264 + l], B[272 + l], B[280 + l])
+    gn = (B[432 + l], B[440 + l], B[448 + l], B[456 + l], B[464 + l], B[472 + l], B[480 + l], B[488 + l], B[496 + l], B[504 + l], B[512 + l], B[520 + l])
+    P = (B[528 + l], B[536 + l], B[544 + l], B[552 + l], B[560 + l], B[568 + l], B[576 + l])
+    T = (B[584 + l], B[592 + l], B[600 + l])
+    t_f = B[608 + l]
+    step = int(B[616 + l])
+    i = int(B[624 + l])
+    fmin = B[640 + l]
+    rmax = B[648 + l]
+    if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0 and gn[8] > 0.0 and gn[9] > 0.0 and gn[10] > 0.0 and gn[11] > 0.0:
+        steps = step + 1
+        _lanes_write(i, sn, xn, REASON_MAX_TIME, steps * h, steps, fmin, rmax, y_ends, outs)
+        return
+    if not (_finite(sn) and _finite(xn)):
+        _lanes_write(i, s, x, _fault(mode, s, k1, h, P, T, T, T), step * h, step, fmin, rmax, y_ends, outs)
+        return
+    hit = -1
+    best = h
+    for c in range(N_CON):
+        if gn[c] <= 0.0:
+            tc = _locate(mode, c, s, k1, h, g[c], gn[c], P, taus[i], 0, step * h, L, t_f)
+            if hit < 0 or tc < best:
+                best = tc
+                hit = c
+    reason = REASON_FIRST_STOP + hit
+    if event_mode == EVENT_GRID_BEFORE:
+        _lanes_write(i, s, x, reason, step * h, step, fmin, rmax, y_ends, outs)
+        return
+    if event_mode == EVENT_LOCATED and best < h:
+        sn, k1n, xn = _advance_call(mode, s, k1, best, P, T, T)
+    t_end = step * h + (best if event_mode == EVENT_LOCATED else h)
+    fmin, rmax = _foot_track(fmin, rmax, xn)
+    _lanes_write(i, sn, xn, reason, t_end, step + 1, fmin, rmax, y_ends, outs)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width):
+    """The runs of cases (row indices), on `width` <= LANE_WIDTH lanes in lock-step: each lane is
+    refilled with the next case when its run stops. Returns the vector steps taken."""
+    L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
+    event_mode = int(settings[S_EVENT_MODE])
+    nmax = int(math.ceil(t_max / h))
+    B = np.zeros(LANE_ROWS * LANE_WIDTH)
+    for j in range(7):
+        for l in range(LANE_WIDTH):
+            B[(LANE_ROW_P + j) * LANE_WIDTH + l] = 1.0     # idle lanes: finite arithmetic
+    pos = 0
+    active = 0
+    for l in range(LANE_WIDTH):
+        B[LANE_ROW_CASE * LANE_WIDTH + l] = -1.0
+        if l < width:
+            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] >= 0.0:
+                active += 1
+    vsteps = 0
+    while active > 0:
+        vsteps += 1
+        _lanes_step(mode, B, h)
+        _lanes_check(B, L, nmax, LANE_WIDTH)
+        for l in range(LANE_WIDTH):
+            if B[LANE_ROW_FIRED * LANE_WIDTH + l] == 0.0:
+                continue
+            _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs)
+            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] < 0.0:
+                active -= 1
+                continue
+            # the new case's start goes where the advance below takes the lanes' next state from
+            _lanes_copy_lane(B, l)
+        _lanes_copy(B, LANE_ROW_Y, LANE_ROW_U, N_STATE)
+        _lanes_copy(B, LANE_ROW_K1, LANE_ROW_K, N_STATE)
+        _lanes_copy(B, LANE_ROW_XC, LANE_ROW_X, N_AUX)
+        _lanes_copy(B, LANE_ROW_G, LANE_ROW_GN, N_CON)
+        for l in range(LANE_WIDTH):
+            B[LANE_ROW_STEP * LANE_WIDTH + l] += 1.0
+    return vsteps
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_copy_lane(B, l):
+    """Lane l's start (state, slope, aux, constraints) into the rows the advance reads, step -1."""
+    for r in range(N_STATE):
+        B[(LANE_ROW_U + r) * LANE_WIDTH + l] = B[(LANE_ROW_Y + r) * LANE_WIDTH + l]
+        B[(LANE_ROW_K + r) * LANE_WIDTH + l] = B[(LANE_ROW_K1 + r) * LANE_WIDTH + l]
+    for r in range(N_AUX):
+        B[(LANE_ROW_X + r) * LANE_WIDTH + l] = B[(LANE_ROW_XC + r) * LANE_WIDTH + l]
+    for r in range(N_CON):
+        B[(LANE_ROW_GN + r) * LANE_WIDTH + l] = B[(LANE_ROW_G + r) * LANE_WIDTH + l]
+    B[LANE_ROW_STEP * LANE_WIDTH + l] = -1.0
+
+
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
+def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width, blocks, vsteps):
+    """run_batch in lock-step lanes: bit for bit the results of run() on every case, for any width,
+    blocks and thread count (every lane does run()'s arithmetic; sin and cos are the vectorisable
+    beetleleg_gen.solvers.trig functions in both).
+
+    Cases are dealt round-robin to `blocks` blocks (prange splits the blocks among threads); a block
+    runs its cases on `width` <= LANE_WIDTH lanes in lock-step, each lane refilled with the block's
+    next case when its run stops; the stop of a run is located by run()'s scalar code. vsteps[b]
+    (length >= blocks) gets the vector steps of block b (lane utilisation = steps / (width * sum)).
+    """
+    n = y0s.shape[0]
+    nb = max(1, min(n, blocks))
+    w = max(1, min(width, LANE_WIDTH))
+    for b in prange(nb):
+        cases = np.arange(b, n, nb)
+        vsteps[b] = _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 

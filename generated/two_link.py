@@ -3,8 +3,9 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 709cf9c79995d6579b01d699c090cb1576fceaf4cf251a1cc9fc71e8e4f7f6de (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 c46ca8702ac70002a83cba56e6e58a9e523f2619ddb5f8738e99a91024e6868b (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
+Options:   CodegenConfig(trig='poly', lane_width=8)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
 (g*cm^2/s^2), energy erg.
@@ -27,6 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from beetleleg_gen.solvers import roots, tuning
+from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos  # noqa: F401 -- not all used
 from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the interface of this module
     AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_GRF_X_DYN, AUX_GRF_Y_DYN, AUX_HOLD_TORQUE, AUX_MASS_OK,
     EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES, N_AUX, N_OUT, N_TUNE, OUT_FIELDS, OUT_FRICTION_RATIO_MAX,
@@ -39,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '709cf9c79995d6579b01d699c090cb1576fceaf4cf251a1cc9fc71e8e4f7f6de'
+INPUTS_SHA256 = 'c46ca8702ac70002a83cba56e6e58a9e523f2619ddb5f8738e99a91024e6868b'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -174,7 +176,7 @@ def mass_matrix(q, p):
     l2 = p[1]
     m1 = p[2]
     m2 = p[3]
-    c2 = math.cos(q[1])
+    c2 = scos(q[1])
     x0 = l1*l1
     x1 = l2*l2
     x2 = m2*x1
@@ -196,7 +198,7 @@ def velocity_terms(q, qd, p):
     m2 = p[3]
     dtheta1 = qd[0]
     dtheta2 = qd[1]
-    s2 = math.sin(q[1])
+    s2 = ssin(q[1])
     x0 = l1*l2*m2*s2
     C[0] = 2.0*dtheta1*dtheta2*x0 + dtheta2*dtheta2*x0
     C[1] = -dtheta1*dtheta1*x0
@@ -213,10 +215,8 @@ def gravity_terms(q, p):
     m1 = p[2]
     m2 = p[3]
     g = p[4]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
     c12 = c1*c2 - s1*s2
     x0 = c1*g*l1
     x1 = -c12*g*l2*m2
@@ -236,10 +236,8 @@ def energy(y, p):
     g = p[4]
     dtheta1 = y[2]
     dtheta2 = y[3]
-    s1 = math.sin(y[0])
-    c1 = math.cos(y[0])
-    s2 = math.sin(y[1])
-    c2 = math.cos(y[1])
+    s1, c1 = ssincos(y[0])
+    s2, c2 = ssincos(y[1])
     s12 = s1*c2 + c1*s2
     x0 = dtheta1*dtheta1
     x1 = l1*l1*x0
@@ -258,10 +256,8 @@ def body_position(q, p):
     out = np.empty(2)
     l1 = p[0]
     l2 = p[1]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     out[0] = c1*l1 - c12*l2
@@ -278,10 +274,8 @@ def body_velocity(y, p):
     l2 = p[1]
     dtheta1 = y[2]
     dtheta2 = y[3]
-    s1 = math.sin(y[0])
-    c1 = math.cos(y[0])
-    s2 = math.sin(y[1])
-    c2 = math.cos(y[1])
+    s1, c1 = ssincos(y[0])
+    s2, c2 = ssincos(y[1])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     x0 = c12*l2
@@ -297,10 +291,8 @@ def joint_positions(q, p):
     out = np.zeros((3, 2))
     l1 = p[0]
     l2 = p[1]
-    s1 = math.sin(q[0])
-    c1 = math.cos(q[0])
-    s2 = math.sin(q[1])
-    c2 = math.cos(q[1])
+    s1, c1 = ssincos(q[0])
+    s2, c2 = ssincos(q[1])
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     x0 = c1*l1
@@ -356,10 +348,64 @@ def _deriv_free(u0, u1, u2, u3, P, T):
     T2 = T[1]
     dtheta1 = u2
     dtheta2 = u3
-    s1 = math.sin(u0)
-    c1 = math.cos(u0)
-    s2 = math.sin(u1)
-    c2 = math.cos(u1)
+    s1, c1 = ssincos(u0)
+    s2, c2 = ssincos(u1)
+    s12 = s1*c2 + c1*s2
+    c12 = c1*c2 - s1*s2
+    x0 = l1*l1
+    x1 = l2*l2
+    x2 = m2*x1
+    x3 = l1*l2*m2
+    x4 = c2*x3
+    x5 = c1*l1
+    x6 = g*m2
+    x7 = s2*x3
+    x8 = c12*l2
+    M00 = m1*x0 + m2*x0 + x2 - 2.0*x4
+    M01 = m2*x1 - x4
+    M11 = x2
+    b0 = T1 + c12*g*l2*m2 - 2.0*dtheta1*dtheta2*x7 - dtheta2*dtheta2*x7 - g*m1*x5 - x5*x6
+    b1 = T2 + dtheta1*dtheta1*x7 + x6*x8
+    bx = x5 - x8
+    by = l1*s1 - l2*s12
+    z0 = 1.0/(M00)
+    z1 = -M01*M01*z0 + M11
+    z2 = (-M01*b0*z0 + b1)/z1
+    a0 = z0*(-M01*z2 + b0)
+    a1 = z2
+    mass_bad = (M00 <= 0.0) | (z1 <= MASS_PIVOT_RTOL*M11)
+    mass_ok = 0.0 if mass_bad else 1.0
+    a0 = math.nan if mass_bad else a0
+    a1 = math.nan if mass_bad else a1
+    f0 = a0 + a1
+    f1 = (dtheta1 + dtheta2)*(dtheta1 + dtheta2)
+    f2 = l2*m2
+    f3 = l1*m1 + l1*m2
+    f4 = dtheta1*dtheta1
+    fx = f2*(c12*f1 + f0*s12) + f3*(-a0*s1 - c1*f4)
+    fy = f2*(-c12*f0 + f1*s12) + f3*(a0*c1 - f4*s1) + g*(m1 + m2)
+    return (u2, u3, a0, a1), (0.0, bx, by, mass_ok, fx, fy)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+def _lanes_deriv_free(u0, u1, u2, u3, P, T):
+    """All joints free. Returns (dy, aux): dy/dt of the state (u0.. angles rad, then rates rad/s)
+    and aux = (0, body x (cm), body y (cm), mass_ok, ground force on the foot x, y (dyne)); P
+    parameters, T joint torques (dyne*cm), as tuples. mass_ok 0.0 (M not positive definite,
+    MASS_PIVOT_RTOL): the accelerations and the ground force are NaN.
+    The lane kernel's copy: the same arithmetic, sin and cos inlined (vectorisable)."""
+    # ops: 5 add, 26 mul, 4 pow, 8 sub; solve: 2 div, 5 mul, 1 pow, 3 sub; ground force: 8 add, 16 mul, 1 neg, 2 pow, 3 sub
+    l1 = P[0]
+    l2 = P[1]
+    m1 = P[2]
+    m2 = P[3]
+    g = P[4]
+    T1 = T[0]
+    T2 = T[1]
+    dtheta1 = u2
+    dtheta2 = u3
+    s1, c1 = vsincos(u0)
+    s2, c2 = vsincos(u1)
     s12 = s1*c2 + c1*s2
     c12 = c1*c2 - s1*s2
     x0 = l1*l1
@@ -1404,4 +1450,310 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
         for i in range(lane, n, lanes):
             tune_one_dopri5(mode, y0s[i], ps[i], t_fs[i], settings, rtol, atol, t_max, grid, tol_mm, tol_T2, maxiter,
                      y_ends[i], results[i])
+
+
+
+#: lanes of one block: cases in lock-step, the loops over them vectorised (CodegenConfig.lane_width)
+LANE_WIDTH = 8
+#: rows of a block's lane buffer (one float64 row of LANE_WIDTH per quantity), and where each starts:
+#: state, its slope, a stage's slope, the RK4 sum, a stage's point, its aux, the state's aux, the
+#: state's and the new state's constraints, parameters, torques, t_f, steps taken, case (-1 idle), fired,
+#: the least vertical ground force on the foot so far (dyne) and the greatest |F_x|/F_y (run()'s tracking)
+LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_ACC, LANE_ROW_U = 0, 4, 8, 12, 16
+LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 20, 26, 32, 40
+LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 48, 53, 55, 56
+LANE_ROW_CASE, LANE_ROW_FIRED, LANE_ROW_FMIN, LANE_ROW_RMAX = 57, 58, 59, 60
+LANE_ROWS = 61
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_copy(B, dst, src, rows):
+    """Rows src.. of the lane buffer B copied to rows dst.."""
+    for r in range(rows):
+        for l in range(LANE_WIDTH):
+            B[(dst + r) * LANE_WIDTH + l] = B[(src + r) * LANE_WIDTH + l]
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_stage_free(B, c, w):
+    """One RK4 stage of every lane, run mode free: the point u = y + c k (k: LANE_ROW_K), its slope
+    to LANE_ROW_K, u to LANE_ROW_U, its aux to LANE_ROW_X, and the sum acc += w k -- _advance's
+    arithmetic, lane by lane (the loop over the lanes is what LLVM vectorises)."""
+    for l in range(LANE_WIDTH):
+        u0 = B[0 + l] + c * B[64 + l]
+        u1 = B[8 + l] + c * B[72 + l]
+        u2 = B[16 + l] + c * B[80 + l]
+        u3 = B[24 + l] + c * B[88 + l]
+        k, x = _lanes_deriv_free(u0, u1, u2, u3, (B[384 + l], B[392 + l], B[400 + l], B[408 + l], B[416 + l]), (B[424 + l], B[432 + l]))
+        B[128 + l] = u0
+        B[64 + l] = k[0]
+        B[96 + l] = B[96 + l] + w * k[0]
+        B[136 + l] = u1
+        B[72 + l] = k[1]
+        B[104 + l] = B[104 + l] + w * k[1]
+        B[144 + l] = u2
+        B[80 + l] = k[2]
+        B[112 + l] = B[112 + l] + w * k[2]
+        B[152 + l] = u3
+        B[88 + l] = k[3]
+        B[120 + l] = B[120 + l] + w * k[3]
+        B[160 + l] = x[0]
+        B[168 + l] = x[1]
+        B[176 + l] = x[2]
+        B[184 + l] = x[3]
+        B[192 + l] = x[4]
+        B[200 + l] = x[5]
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_step(mode, B, h):
+    """One RK4 step of every lane, as _advance: the new state, its slope and aux in LANE_ROW_U,
+    LANE_ROW_K, LANE_ROW_X."""
+    _lanes_copy(B, LANE_ROW_K, LANE_ROW_K1, N_STATE)
+    _lanes_copy(B, LANE_ROW_ACC, LANE_ROW_K1, N_STATE)
+    h6 = h / 6.0
+    for stage in range(4):
+        if stage < 3:
+            c = (1.0 if stage == 2 else 0.5) * h
+            w = 1.0 if stage == 2 else 2.0
+        else:
+            _lanes_copy(B, LANE_ROW_K, LANE_ROW_ACC, N_STATE)
+            c = h6
+            w = 0.0
+        if True:
+            _lanes_stage_free(B, c, w)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_check(B, L, nmax, lanes):
+    """The stop constraints of every lane's new state into LANE_ROW_GN; LANE_ROW_FIRED 1.0 where one
+    is <= 0 (or not a number) or the run reaches nmax steps, for lanes holding a case; where none is,
+    the new state's ground force on the foot updates LANE_ROW_FMIN / LANE_ROW_RMAX as run()'s
+    _foot_track does (by selects). (`lanes` is LANE_WIDTH, passed at run time: a constant trip count
+    lets LLVM unroll this small loop fully before it could vectorise it.)"""
+    for l in range(lanes):
+        gn = _constraints((B[128 + l], B[136 + l], B[144 + l], B[152 + l]), (B[160 + l], B[168 + l], B[176 + l], B[184 + l], B[192 + l], B[200 + l]), L, B[440 + l])
+        B[320 + l] = gn[0]
+        B[328 + l] = gn[1]
+        B[336 + l] = gn[2]
+        B[344 + l] = gn[3]
+        B[352 + l] = gn[4]
+        B[360 + l] = gn[5]
+        B[368 + l] = gn[6]
+        B[376 + l] = gn[7]
+        inside = (gn[0] > 0.0) & (gn[1] > 0.0) & (gn[2] > 0.0) & (gn[3] > 0.0) & (gn[4] > 0.0) & (gn[5] > 0.0) & (gn[6] > 0.0) & (gn[7] > 0.0)
+        fy = B[200 + l]
+        r = abs(B[192 + l]) / fy
+        fmin = B[472 + l]
+        rmax = B[480 + l]
+        B[472 + l] = fy if inside & (fy < fmin) else fmin
+        B[480 + l] = r if inside & (fy > 0.0) & (not r <= rmax) else rmax
+        ok = inside & (B[448 + l] + 1.0 < nmax)
+        fired = 0.0 if ok else 1.0
+        B[464 + l] = fired if B[456 + l] >= 0.0 else 0.0
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_write(i, s, x, reason, t_end, steps, fmin, rmax, y_ends, outs):
+    """Case i's final state and OUT_FIELDS (its start position was written when it started); fmin and
+    rmax: its tracked ground force on the foot (OUT_GRF_Y_MIN_DYN, OUT_FRICTION_RATIO_MAX)."""
+    for j in range(N_STATE):
+        y_ends[i, j] = s[j]
+    outs[i, OUT_REASON] = reason
+    outs[i, OUT_T_END_S] = t_end
+    outs[i, OUT_X_END_CM] = x[AUX_BODY_X_CM]
+    outs[i, OUT_Y_END_CM] = x[AUX_BODY_Y_CM]
+    outs[i, OUT_STEPS] = steps
+    outs[i, OUT_ROWS] = 0
+    outs[i, OUT_HOLD_TORQUE_END] = x[AUX_HOLD_TORQUE]
+    outs[i, OUT_GRF_Y_MIN_DYN] = fmin
+    outs[i, OUT_FRICTION_RATIO_MAX] = rmax
+    outs[i, OUT_REJECTED] = 0
+    outs[i, OUT_SLIP_EVENTS] = 0.0       # the lanes run no stick-slip (a continued run takes run_batch)
+    outs[i, OUT_SLIP_REVERSALS] = 0.0
+    outs[i, OUT_SLIP_TIME_S] = 0.0
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+    """Lane l takes the next case of cases[pos:] that does not stop at its start (those are written
+    at once, as run() ends them); with none left the lane idles (case -1). Returns the new pos."""
+    while pos < cases.shape[0]:
+        i = cases[pos]
+        pos += 1
+        s = (y0s[i][0], y0s[i][1], y0s[i][2], y0s[i][3],)
+        P = (ps[i][0], ps[i][1], ps[i][2], ps[i][3], ps[i][4],)
+        T = _torque_at(taus[i], 0, 0.0)[1]      # constant torques: a one-row table (the caller checks)
+        t_f = t_fs[i]
+        k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T)
+        g = _constraints(s, x, L, t_f)
+        outs[i, OUT_X_START_CM] = x[AUX_BODY_X_CM]
+        outs[i, OUT_Y_START_CM] = x[AUX_BODY_Y_CM]
+        reason = REASON_NONE
+        for c in range(N_CON):
+            if g[c] <= 0.0:
+                reason = REASON_FIRST_STOP + c
+                break
+        if reason == REASON_NONE and nmax <= 0:
+            reason = REASON_MAX_TIME
+        fmin, rmax = _foot_track(math.inf, math.nan, x)
+        if reason != REASON_NONE:
+            _lanes_write(i, s, x, reason, 0.0, 0, fmin, rmax, y_ends, outs)
+            continue
+        B[0 + l] = s[0]
+        B[32 + l] = k1[0]
+        B[8 + l] = s[1]
+        B[40 + l] = k1[1]
+        B[16 + l] = s[2]
+        B[48 + l] = k1[2]
+        B[24 + l] = s[3]
+        B[56 + l] = k1[3]
+        B[208 + l] = x[0]
+        B[216 + l] = x[1]
+        B[224 + l] = x[2]
+        B[232 + l] = x[3]
+        B[240 + l] = x[4]
+        B[248 + l] = x[5]
+        B[256 + l] = g[0]
+        B[264 + l] = g[1]
+        B[272 + l] = g[2]
+        B[280 + l] = g[3]
+        B[288 + l] = g[4]
+        B[296 + l] = g[5]
+        B[304 + l] = g[6]
+        B[312 + l] = g[7]
+        B[384 + l] = P[0]
+        B[392 + l] = P[1]
+        B[400 + l] = P[2]
+        B[408 + l] = P[3]
+        B[416 + l] = P[4]
+        B[424 + l] = T[0]
+        B[432 + l] = T[1]
+        B[440 + l] = t_f
+        B[472 + l] = fmin
+        B[480 + l] = rmax
+        B[448 + l] = 0.0
+        B[456 + l] = i
+        return pos
+    B[456 + l] = -1.0
+    return pos
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs):
+    """The run of lane l has stopped in its last step (or reached t_max): the end run() gives it --
+    non-finite state, stop located inside the step by _locate, the event modes -- written out."""
+    s = (B[0 + l], B[8 + l], B[16 + l], B[24 + l])
+    k1 = (B[32 + l], B[40 + l], B[48 + l], B[56 + l])
+    x = (B[208 + l], B[216 + l], B[224 + l], B[232 + l], B[240 + l], B[248 + l])
+    g = (B[256 + l], B[264 + l], B[272 + l], B[280 + l], B[288 + l], B[296 + l], B[304 + l], B[312 + l])
+    sn = (B[128 + l], B[136 + l], B[144 + l], B[152 + l])
+    xn = (B[160 + l], B[168 + l], B[176 + l], B[184 + l], B[192 + l], B[200 + l])
+    gn = (B[320 + l], B[328 + l], B[336 + l], B[344 + l], B[352 + l], B[360 + l], B[368 + l], B[376 + l])
+    P = (B[384 + l], B[392 + l], B[400 + l], B[408 + l], B[416 + l])
+    T = (B[424 + l], B[432 + l])
+    t_f = B[440 + l]
+    step = int(B[448 + l])
+    i = int(B[456 + l])
+    fmin = B[472 + l]
+    rmax = B[480 + l]
+    if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0:
+        steps = step + 1
+        _lanes_write(i, sn, xn, REASON_MAX_TIME, steps * h, steps, fmin, rmax, y_ends, outs)
+        return
+    if not (_finite(sn) and _finite(xn)):
+        _lanes_write(i, s, x, _fault(mode, s, k1, h, P, T, T, T), step * h, step, fmin, rmax, y_ends, outs)
+        return
+    hit = -1
+    best = h
+    for c in range(N_CON):
+        if gn[c] <= 0.0:
+            tc = _locate(mode, c, s, k1, h, g[c], gn[c], P, taus[i], 0, step * h, L, t_f)
+            if hit < 0 or tc < best:
+                best = tc
+                hit = c
+    reason = REASON_FIRST_STOP + hit
+    if event_mode == EVENT_GRID_BEFORE:
+        _lanes_write(i, s, x, reason, step * h, step, fmin, rmax, y_ends, outs)
+        return
+    if event_mode == EVENT_LOCATED and best < h:
+        sn, k1n, xn = _advance_call(mode, s, k1, best, P, T, T)
+    t_end = step * h + (best if event_mode == EVENT_LOCATED else h)
+    fmin, rmax = _foot_track(fmin, rmax, xn)
+    _lanes_write(i, sn, xn, reason, t_end, step + 1, fmin, rmax, y_ends, outs)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width):
+    """The runs of cases (row indices), on `width` <= LANE_WIDTH lanes in lock-step: each lane is
+    refilled with the next case when its run stops. Returns the vector steps taken."""
+    L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
+    event_mode = int(settings[S_EVENT_MODE])
+    nmax = int(math.ceil(t_max / h))
+    B = np.zeros(LANE_ROWS * LANE_WIDTH)
+    for j in range(5):
+        for l in range(LANE_WIDTH):
+            B[(LANE_ROW_P + j) * LANE_WIDTH + l] = 1.0     # idle lanes: finite arithmetic
+    pos = 0
+    active = 0
+    for l in range(LANE_WIDTH):
+        B[LANE_ROW_CASE * LANE_WIDTH + l] = -1.0
+        if l < width:
+            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] >= 0.0:
+                active += 1
+    vsteps = 0
+    while active > 0:
+        vsteps += 1
+        _lanes_step(mode, B, h)
+        _lanes_check(B, L, nmax, LANE_WIDTH)
+        for l in range(LANE_WIDTH):
+            if B[LANE_ROW_FIRED * LANE_WIDTH + l] == 0.0:
+                continue
+            _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs)
+            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] < 0.0:
+                active -= 1
+                continue
+            # the new case's start goes where the advance below takes the lanes' next state from
+            _lanes_copy_lane(B, l)
+        _lanes_copy(B, LANE_ROW_Y, LANE_ROW_U, N_STATE)
+        _lanes_copy(B, LANE_ROW_K1, LANE_ROW_K, N_STATE)
+        _lanes_copy(B, LANE_ROW_XC, LANE_ROW_X, N_AUX)
+        _lanes_copy(B, LANE_ROW_G, LANE_ROW_GN, N_CON)
+        for l in range(LANE_WIDTH):
+            B[LANE_ROW_STEP * LANE_WIDTH + l] += 1.0
+    return vsteps
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_copy_lane(B, l):
+    """Lane l's start (state, slope, aux, constraints) into the rows the advance reads, step -1."""
+    for r in range(N_STATE):
+        B[(LANE_ROW_U + r) * LANE_WIDTH + l] = B[(LANE_ROW_Y + r) * LANE_WIDTH + l]
+        B[(LANE_ROW_K + r) * LANE_WIDTH + l] = B[(LANE_ROW_K1 + r) * LANE_WIDTH + l]
+    for r in range(N_AUX):
+        B[(LANE_ROW_X + r) * LANE_WIDTH + l] = B[(LANE_ROW_XC + r) * LANE_WIDTH + l]
+    for r in range(N_CON):
+        B[(LANE_ROW_GN + r) * LANE_WIDTH + l] = B[(LANE_ROW_G + r) * LANE_WIDTH + l]
+    B[LANE_ROW_STEP * LANE_WIDTH + l] = -1.0
+
+
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
+def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width, blocks, vsteps):
+    """run_batch in lock-step lanes: bit for bit the results of run() on every case, for any width,
+    blocks and thread count (every lane does run()'s arithmetic; sin and cos are the vectorisable
+    beetleleg_gen.solvers.trig functions in both).
+
+    Cases are dealt round-robin to `blocks` blocks (prange splits the blocks among threads); a block
+    runs its cases on `width` <= LANE_WIDTH lanes in lock-step, each lane refilled with the block's
+    next case when its run stops; the stop of a run is located by run()'s scalar code. vsteps[b]
+    (length >= blocks) gets the vector steps of block b (lane utilisation = steps / (width * sum)).
+    """
+    n = y0s.shape[0]
+    nb = max(1, min(n, blocks))
+    w = max(1, min(width, LANE_WIDTH))
+    for b in prange(nb):
+        cases = np.arange(b, n, nb)
+        vsteps[b] = _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 

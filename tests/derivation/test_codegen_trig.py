@@ -1,6 +1,6 @@
-"""CodegenConfig.trig: the default ("libm") renders math.sin/math.cos as before; "poly" renders the
-vectorisable beetleleg_gen.solvers.trig functions in every kernel of the model's algebra, and its
-kernels run to the same results within what the last bits of sin/cos can move them."""
+"""CodegenConfig.trig: the default ("poly") renders the vectorisable beetleleg_gen.solvers.trig functions in
+every kernel of the model's algebra and a lane kernel; "libm" renders math.sin/math.cos and no lane kernel,
+and its kernels run to the same results within what the last bits of sin/cos can move them."""
 
 from __future__ import annotations
 
@@ -22,9 +22,14 @@ def test_an_unknown_trig_is_refused():
         CodegenConfig(trig="svml")
 
 
-def test_default_calls_libm_and_poly_calls_the_vectorisable_functions(spec):
-    libm = render_model(spec)
-    poly = render_model(spec, CodegenConfig(trig="poly"))
+def test_default_is_poly_with_lanes():
+    assert CodegenConfig().trig == "poly" and CodegenConfig().lane_width == 8
+    assert CodegenConfig(trig="libm").lane_width == 0 and CodegenConfig(trig="poly", lane_width=0).lane_width == 0
+
+
+def test_libm_calls_math_and_poly_calls_the_vectorisable_functions(spec):
+    libm = render_model(spec, CodegenConfig(trig="libm"))
+    poly = render_model(spec, CodegenConfig(trig="poly", lane_width=0))
     assert "vsin(" not in libm and "from beetleleg_gen.solvers.trig" not in libm
     assert "from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos" in poly
     # the model's algebra: every sin/cos of a joint angle (only initial_angles' angle wrap keeps libm)
@@ -38,6 +43,7 @@ def test_default_calls_libm_and_poly_calls_the_vectorisable_functions(spec):
     def as_libm(src):
         src = src.replace("from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos  "
                           "# noqa: F401 -- not all used\n", "")
+        src = src.replace("Options:   CodegenConfig(trig='poly', lane_width=0)\n", "")
         src = re.sub(r"^( *)(s\d+), (c\d+) = ssincos\(([^)]*)\)$",
                      r"\1\2 = math.sin(\4)\n\1\3 = math.cos(\4)", src, flags=re.M)
         return re.sub(r"\bs(sin|cos)\(", r"math.\1(", src)
@@ -45,15 +51,16 @@ def test_default_calls_libm_and_poly_calls_the_vectorisable_functions(spec):
 
 
 @pytest.mark.slow
-def test_poly_kernels_run_to_the_libm_results(tmp_path):
-    from beetleleg_gen.bench.trig_study import poly_models
+def test_libm_kernels_run_to_the_poly_results(tmp_path):
+    from beetleleg_gen.bench.trig_study import variant_models
     from beetleleg_gen.kernels import _LOADED, get_model
     from beetleleg_gen.simulate import simulate
 
     before = simulate("three-link", 6, 8, 1400, friction=10, step_ms=0.1)
+    assert "vsin" in vars(get_model("three-link").module)
     try:
-        poly_models(tmp_path, models=("three-link",))
-        assert "vsin" in vars(get_model("three-link").module)
+        variant_models(tmp_path, models=("three-link",), trig="libm")
+        assert "vsin" not in vars(get_model("three-link").module)
         after = simulate("three-link", 6, 8, 1400, friction=10, step_ms=0.1)
     finally:
         _LOADED.pop("three-link", None)
@@ -64,13 +71,14 @@ def test_poly_kernels_run_to_the_libm_results(tmp_path):
 
 def test_lane_width_needs_the_vectorisable_trig():
     with pytest.raises(ValueError, match="lane_width"):
-        CodegenConfig(lane_width=8)
+        CodegenConfig(trig="libm", lane_width=8)
     with pytest.raises(ValueError, match="lane_width"):
         CodegenConfig(trig="poly", lane_width=-1)
 
 
-def test_the_lane_kernel_is_rendered_only_when_asked_for(spec):
-    assert "run_batch_lanes" not in render_model(spec, CodegenConfig(trig="poly"))
+def test_the_lane_kernel_is_rendered_unless_lane_width_is_0(spec):
+    assert "run_batch_lanes" not in render_model(spec, CodegenConfig(trig="poly", lane_width=0))
+    assert "\nLANE_WIDTH = 8\n" in render_model(spec)
     src = render_model(spec, CodegenConfig(trig="poly", lane_width=4))
     assert "\nLANE_WIDTH = 4\n" in src and "def run_batch_lanes(" in src
     assert "def _lanes_stage_free(" in src and "def _lanes_stage_locked(" in src
@@ -79,3 +87,11 @@ def test_the_lane_kernel_is_rendered_only_when_asked_for(spec):
     lanes = src[src.index("def _lanes_deriv_locked("):].split("\n\n\n")[0]
     assert "vsincos(" in lanes and "ssincos(" not in lanes
     assert re.sub(r"\bv(sin|cos|sincos)\(", r"s\1(", lanes.split('"""')[2]) == scalar.split('"""')[2]
+
+
+def test_a_model_with_muscles_gets_no_lane_kernel():
+    from tests.helpers import ROOT
+
+    src = render_model(load_spec(ROOT / "examples" / "specs" / "three_link_muscles.toml"))
+    assert "def run_batch_lanes(" not in src and "def ssincos" not in src and "ssincos(" in src
+    assert "Options:   CodegenConfig(trig='poly', lane_width=0)" in src

@@ -122,7 +122,7 @@ def test_a_title_with_quotes_and_backslashes_survives_into_a_module_that_compile
     src = render_model(_tricky_spec())
     compile(src, "tricky.py", "exec")
     titles = [ast.literal_eval(node.value) for node in ast.parse(src).body
-              if isinstance(node, ast.Assign) and [t.id for t in node.targets] == ["TITLE"]]
+              if isinstance(node, ast.Assign) and [getattr(t, "id", None) for t in node.targets] == ["TITLE"]]
     assert titles == [TRICKY_TITLE]
 
 

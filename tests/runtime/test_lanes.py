@@ -1,9 +1,7 @@
-"""The lock-step lane kernel (CodegenConfig(trig="poly", lane_width=8): run_batch_lanes) gives run()'s
-results bit for bit on every case -- whatever the lane width, the blocks and the thread count, in every
-event mode, at t_max and for a run that diverges -- and its stage and check loops are vectorised.
-
-The modules are rendered into a temporary folder (the checked-in generated/ has no lane kernel) and
-compiled here: slow.
+"""The lock-step lane kernel (run_batch_lanes of the checked-in modules, CodegenConfig's default
+trig="poly", lane_width=8) gives run()'s results bit for bit on every case -- whatever the lane width, the
+blocks and the thread count, in every event mode, at t_max and for a run that diverges -- and its stage and
+check loops are vectorised. Slow: hundreds of runs per model and mode.
 """
 
 from __future__ import annotations
@@ -18,9 +16,7 @@ import pytest
 from beetleleg_gen.bench.cases import make_cases
 from beetleleg_gen.bench.config import BENCH_MODELS
 from beetleleg_gen.bench.kernel_calls import torque_tables
-from beetleleg_gen.derive.codegen import CodegenConfig, render_model
-from beetleleg_gen.derive.spec import load_spec, model_paths
-from beetleleg_gen.kernels import get_model, load_module_file
+from beetleleg_gen.kernels import get_model
 from beetleleg_gen.solvers.layout import EVENT_MODES
 
 pytestmark = pytest.mark.slow
@@ -29,16 +25,9 @@ WIDTH = 8
 
 
 @pytest.fixture(scope="module")
-def modules(tmp_path_factory):
-    out = tmp_path_factory.mktemp("lanes")
-    specs = {s.name: s for s in (load_spec(p) for p in model_paths())}
-    mods = {}
-    for bm in BENCH_MODELS:
-        spec = specs[bm.name]
-        path = out / f"{spec.module_name}_lanes.py"
-        path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=WIDTH)), encoding="utf-8")
-        name = f"beetleleg_gen_test_lanes.{path.stem}"
-        mods[bm.name] = load_module_file(path, name)
+def modules():
+    mods = {bm.name: get_model(bm.name).module for bm in BENCH_MODELS}
+    assert all(m.LANE_WIDTH == WIDTH for m in mods.values())
     return mods
 
 

@@ -39,7 +39,7 @@ def build_parser() -> ArgumentParser:
     ap.add_argument("--no-one-time", action="store_true", help="skip the subprocess timings (derive, compile)")
     ap.add_argument("--lanes", type=int, default=0, metavar="W",
                     help="bench kernels rendered with trig='poly' and W lock-step lanes (run_batch_lanes; "
-                         "compiled first, in a temporary folder) instead of the checked-in ones")
+                         "compiled first, in a temporary folder) instead of the checked-in ones (W = 8)")
     ap.add_argument("--progress", action="store_true",
                     help="show a progress bar (rate, time left) even when stderr is not a terminal")
     return ap

@@ -1,9 +1,10 @@
 """``python -m beetleleg_gen.bench.cold_start [--repeats N]``: the first run with an empty numba cache, per
-model, for the checked-in kernels and for the opt-in variants (``trig="poly"``; ``trig="poly"`` with lanes).
+model, for the checked-in kernels (``trig="poly"`` with 8 lanes) and for the variants ``trig="libm"`` (no lane
+kernel: the kernels before the vectorisable trig became the default) and ``trig="poly"`` without lanes.
 
 Each measurement is a fresh interpreter with an empty ``NUMBA_CACHE_DIR`` running
 :func:`beetleleg_gen.bench.first_run.first_run` (imports, one run: numba compiles ``run``) -- what a user
-waits for -- and then, for the lane variant, the first call of ``run_batch_lanes`` (its own compile, paid
+waits for -- and then, for a variant with lanes, the first call of ``run_batch_lanes`` (its own compile, paid
 by the first batch, never by a single run). The variants' modules are rendered into a temporary folder and
 registered under the model's name in the child. The variants are measured alternately, repeat by repeat,
 so that the machine's load hits them alike. Prints JSON: per variant and model the medians and all values
@@ -12,7 +13,7 @@ so that the machine's load hits them alike. Prints JSON: per variant and model t
 Examples
 --------
 >>> [v for v, _ in VARIANTS]
-['default', 'poly', 'poly+lanes8']
+['default', 'libm', 'poly-nolanes']
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from beetleleg_gen.bench.config import BENCH_MODELS
 __all__ = ["VARIANTS", "render_variants", "cold_first_run", "cold_start"]
 
 #: (name, CodegenConfig keywords or None for the checked-in module)
-VARIANTS = (("default", None), ("poly", {"trig": "poly"}), ("poly+lanes8", {"trig": "poly", "lane_width": 8}))
+VARIANTS = (("default", None), ("libm", {"trig": "libm"}), ("poly-nolanes", {"trig": "poly", "lane_width": 0}))
 
 _CHILD = """
 import sys, time, json
@@ -99,7 +100,7 @@ def cold_start(repeats: int = 3) -> dict:
         for _ in range(repeats):
             for bm in BENCH_MODELS:
                 for variant, kw in VARIANTS:
-                    lanes = bool(kw and kw.get("lane_width"))
+                    lanes = kw is None or bool(kw.get("lane_width"))
                     r = cold_first_run(paths[variant, bm.name], bm, lanes)
                     for k, v in r.items():
                         if v is not None:

@@ -91,7 +91,8 @@ class Settings:
 
     ``threads`` 0 means all numba threads; ``c`` False skips the C contenders; ``one_time`` False skips the
     subprocess timings (derive, cold and warm first runs); ``lanes`` W > 0 benches kernels rendered with
-    ``CodegenConfig(trig="poly", lane_width=W)`` (in a temporary folder) instead of the checked-in ones.
+    ``CodegenConfig(trig="poly", lane_width=W)`` (in a temporary folder) instead of the checked-in ones (which
+    have W = 8).
     """
 
     quick: bool = False

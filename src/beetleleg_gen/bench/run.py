@@ -52,11 +52,12 @@ def run_bench(out_dir: Path, s: Settings, progress=None) -> dict:
     cbuild = _c_build(s, report)
     with tempfile.TemporaryDirectory() as tmp:
         if s.lanes:
-            from beetleleg_gen.bench.trig_study import poly_models
+            from beetleleg_gen.bench.trig_study import variant_models
 
             log(f"bench: rendering the models with trig='poly', lane_width={s.lanes}")
             report["kernels"] = {"trig": "poly", "lane_width": s.lanes,
-                                 "modules": poly_models(Path(tmp), [bm.name for bm in BENCH_MODELS], s.lanes)}
+                                 "modules": variant_models(Path(tmp), [bm.name for bm in BENCH_MODELS], "poly",
+                                                           s.lanes)}
         for bm in (progress or Progress(False)).iterate("bench: models", BENCH_MODELS):
             report["models"][bm.name] = bench_model(bm, s, cbuild)
     set_numba_threads(numba_threads())

@@ -1,11 +1,13 @@
-"""What the opt-in sin/cos (``CodegenConfig(trig="poly")``) changes in the thesis study's results.
+"""What a sin/cos or a batch path changes in the thesis study's results.
 
-``python -m beetleleg_gen.bench.trig_study [--out DIR] [--lanes W]`` renders the shipped models with
-``trig="poly"`` (and with ``--lanes``, ``lane_width=W``: the batch runs then go through
-``run_batch_lanes``) into a temporary folder (the checked-in ``generated/`` is left alone), registers them
-under their own names for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``,
-CSVs) and compares every row with the study of the default kernels (``tests/golden/sweep/``, which the
-default output reproduces byte for byte): per CSV and model, the largest absolute difference of every
+``python -m beetleleg_gen.bench.trig_study [--out DIR] [--trig libm|poly] [--lanes W]`` renders the shipped
+models with ``CodegenConfig(trig=..., lane_width=W)`` (default ``--trig libm --lanes 0``: the C library's
+sin/cos, every batch on the scalar kernel -- the kernels before the vectorisable trig became the default)
+into a temporary folder (the checked-in ``generated/`` is left alone), registers them under their own names
+for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``, CSVs) and compares every
+row with the study of the checked-in kernels (``tests/golden/sweep/``, which they reproduce byte for byte):
+``--trig libm`` shows what the trig moves; ``--trig poly --lanes 0`` runs every batch through the scalar
+``run_batch`` instead of the lane kernel, and gives the same bytes. Per CSV and model, the largest absolute difference of every
 numeric column (``time_ms``, ``xtravel_mm``, ``T2`` of the tuned rows, ``value`` of the summary grids, the
 trajectories' columns ...; those that differ), and the rows whose stop reason or step count changed. It
 prints JSON (the sweep's own lines go to stderr). Needs the derivation stage (sympy, jinja2).
@@ -30,15 +32,16 @@ from pathlib import Path
 
 from beetleleg_gen.bench.config import REPO
 
-__all__ = ["GOLDEN_SWEEP", "poly_models", "compare_rows", "trig_study"]
+__all__ = ["GOLDEN_SWEEP", "variant_models", "compare_rows", "trig_study"]
 
-#: the thesis study of the default kernels, byte for byte (tests/studies/test_golden_outputs.py)
+#: the thesis study of the checked-in kernels, byte for byte (tests/studies/test_golden_outputs.py)
 GOLDEN_SWEEP = REPO / "tests" / "golden" / "sweep"
 
 
-def poly_models(out_dir: Path, models=("two-link", "three-link"), lane_width: int = 0) -> dict:
-    """Render ``models`` with ``trig="poly"`` (and ``lane_width``) into ``out_dir`` and register them for
-    this process; returns ``{name: module path}``."""
+def variant_models(out_dir: Path, models=("two-link", "three-link"), trig: str = "libm",
+                   lane_width: int = 0) -> dict:
+    """Render ``models`` with ``CodegenConfig(trig=trig, lane_width=lane_width)`` into ``out_dir`` and
+    register them for this process; returns ``{name: module path}``."""
     from beetleleg_gen.derive.codegen import CodegenConfig, render_model
     from beetleleg_gen.derive.spec import load_spec, model_paths
     from beetleleg_gen.kernels import Model, load_module_file, register_model
@@ -47,8 +50,8 @@ def poly_models(out_dir: Path, models=("two-link", "three-link"), lane_width: in
     paths = {}
     for name in models:
         spec = specs[name]
-        path = Path(out_dir) / f"{spec.module_name}_poly{lane_width or ''}.py"
-        path.write_text(render_model(spec, CodegenConfig(trig="poly", lane_width=lane_width)), encoding="utf-8")
+        path = Path(out_dir) / f"{spec.module_name}_{trig}{lane_width or ''}.py"
+        path.write_text(render_model(spec, CodegenConfig(trig=trig, lane_width=lane_width)), encoding="utf-8")
         mod_name = f"beetleleg_gen_trig_study.{path.stem}"
         register_model(Model(name, load_module_file(path, mod_name)))
         paths[name] = str(path)
@@ -87,20 +90,21 @@ def _read(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def trig_study(out: Path | None = None, lane_width: int = 0) -> dict:
-    """Run the thesis study with the poly kernels; its differences to the default study, per CSV, and
-    the study's wall time (``sweep_s``, the compile excluded: the sweep warms its kernels first)."""
+def trig_study(out: Path | None = None, trig: str = "libm", lane_width: int = 0) -> dict:
+    """Run the thesis study with the kernels of ``CodegenConfig(trig=trig, lane_width=lane_width)``; its
+    differences to the checked-in kernels' study, per CSV, and the sweep's log (its wall time, the compile
+    excluded: the sweep warms its kernels first)."""
     from beetleleg_gen.sweep import main
 
     with tempfile.TemporaryDirectory() as tmp:
-        poly_models(Path(tmp), lane_width=lane_width)
+        variant_models(Path(tmp), trig=trig, lane_width=lane_width)
         target = Path(out) if out else Path(tmp) / "sweep"
         log = io.StringIO()
         with contextlib.redirect_stdout(log):
             status = main(["--out", str(target), "--format", "csv"])
         sys.stderr.write(log.getvalue())
         if status != 0:
-            raise RuntimeError("the thesis study failed with the poly kernels")
+            raise RuntimeError(f"the thesis study failed with the trig={trig!r}, lane_width={lane_width} kernels")
         report: dict = {"sweep_log": log.getvalue().strip().splitlines()}
         for golden in sorted(GOLDEN_SWEEP.glob("*.csv")):
             ours = target / golden.name
@@ -114,6 +118,7 @@ if __name__ == "__main__":
 
     ap = argparse.ArgumentParser(prog="python -m beetleleg_gen.bench.trig_study")
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--trig", choices=("libm", "poly"), default="libm")
     ap.add_argument("--lanes", type=int, default=0)
     a = ap.parse_args()
-    print(json.dumps(trig_study(a.out, a.lanes), indent=1))
+    print(json.dumps(trig_study(a.out, a.trig, a.lanes), indent=1))
