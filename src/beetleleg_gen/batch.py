@@ -36,7 +36,12 @@ from beetleleg_gen.kernels import Model, check_finite, get_model, require, resol
 from beetleleg_gen.settings import DEFAULT_STEP_MS, DEFAULT_T_MAX_MS, ResolvedSettings, RunSettings, settings_from
 
 __all__ = ["BatchResult", "run_batch", "initial_states", "set_threads", "max_threads", "as_values",
-           "chunked", "reason_labels", "run_cases", "broadcast_cases", "threads_of"]
+           "chunked", "reason_labels", "run_cases", "broadcast_cases", "threads_of", "LANES_MIN_CASES"]
+
+#: a batch call with fewer cases runs the scalar run_batch even when the module has a lane kernel: a few
+#: cases gain nothing from the lanes, and a spec's module not yet in numba's cache would compile the lane
+#: kernel (seconds) for them. Either way the results are the same, bit for bit.
+LANES_MIN_CASES = 64
 
 
 def max_threads() -> int:
@@ -464,8 +469,10 @@ def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=N
     :func:`beetleleg_gen.convergence.refine`); progress is reported on the first call only."""
     ifc = m.interface
     kernel = m.kernel(rs.kernel_name("run_batch"))
-    if not rs.adaptive and hasattr(m.module, "run_batch_lanes") and taus.shape[1] == 1 and not rs.continued:
-        # CodegenConfig(lane_width > 0) and constant torques (one-row tables): the same results, bit for bit
+    if (not rs.adaptive and hasattr(m.module, "run_batch_lanes") and taus.shape[1] == 1 and not rs.continued
+            and len(y0s) >= LANES_MIN_CASES):
+        # a lane kernel (CodegenConfig.lane_width > 0), constant torques (one-row tables) and enough cases to
+        # fill the lanes: the same results as run_batch, bit for bit
         kernel = _lanes_kernel(m.kernel("run_batch_lanes"), m.module.LANE_WIDTH)
     calls = []
 

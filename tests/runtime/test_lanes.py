@@ -113,3 +113,20 @@ def test_the_stage_and_check_loops_are_vectorised(modules, bm):
         ir = fresh.inspect_llvm(fresh.signatures[0])
         widths = {int(w) for w in re.findall(r"<(\d+) x double>", ir)}
         assert widths and max(widths) >= 4, (name, widths)
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+def test_run_batch_takes_the_lanes_for_enough_cases_with_the_scalar_results(monkeypatch, bm):
+    from beetleleg_gen import batch
+
+    used = []
+    real = batch._lanes_kernel
+    monkeypatch.setattr(batch, "_lanes_kernel", lambda lanes, width: used.append(width) or real(lanes, width))
+    x, y = (a.ravel() for a in np.meshgrid(np.linspace(3.0, 10.0, 9), np.linspace(6.0, 14.0, 8)))
+    assert len(x) >= batch.LANES_MIN_CASES
+    lanes = batch.run_batch(bm.name, x, y, 1400.0, step_ms=0.1)
+    assert used == [WIDTH]
+    scalar = [batch.run_batch(bm.name, x[i:i + 8], y[i:i + 8], 1400.0, step_ms=0.1) for i in range(0, len(x), 8)]
+    assert used == [WIDTH]                                   # batches below LANES_MIN_CASES: run_batch
+    for f in ("reason", "steps", "time_ms", "xtravel_mm", "ytravel_mm", "y_end"):
+        assert np.array_equal(getattr(lanes, f), np.concatenate([getattr(s, f) for s in scalar]), equal_nan=True), f

@@ -1,13 +1,15 @@
 """What a sin/cos or a batch path changes in the thesis study's results.
 
-``python -m beetleleg_gen.bench.trig_study [--out DIR] [--trig libm|poly] [--lanes W]`` renders the shipped
-models with ``CodegenConfig(trig=..., lane_width=W)`` (default ``--trig libm --lanes 0``: the C library's
+``python -m beetleleg_gen.bench.trig_study [--out DIR] [--trig libm|poly] [--lanes W] [--against DIR]
+[-- SWEEP ARGS]`` renders the shipped models with ``CodegenConfig(trig=..., lane_width=W)`` (default ``--trig libm --lanes 0``: the C library's
 sin/cos, every batch on the scalar kernel -- the kernels before the vectorisable trig became the default)
 into a temporary folder (the checked-in ``generated/`` is left alone), registers them under their own names
 for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``, CSVs) and compares every
 row with the study of the checked-in kernels (``tests/golden/sweep/``, which they reproduce byte for byte):
 ``--trig libm`` shows what the trig moves; ``--trig poly --lanes 0`` runs every batch through the scalar
-``run_batch`` instead of the lane kernel, and gives the same bytes. Per CSV and model, the largest absolute difference of every
+``run_batch`` instead of the lane kernel, and gives the same bytes. After ``--``, any other sweep's
+arguments (a tuned map, say) in place of the thesis study, compared with the CSVs of ``--against`` (the
+same sweep run with the checked-in kernels) instead of the goldens. Per CSV and model, the largest absolute difference of every
 numeric column (``time_ms``, ``xtravel_mm``, ``T2`` of the tuned rows, ``value`` of the summary grids, the
 trajectories' columns ...; those that differ), and the rows whose stop reason or step count changed. It
 prints JSON (the sweep's own lines go to stderr). Needs the derivation stage (sympy, jinja2).
@@ -90,23 +92,26 @@ def _read(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def trig_study(out: Path | None = None, trig: str = "libm", lane_width: int = 0) -> dict:
-    """Run the thesis study with the kernels of ``CodegenConfig(trig=trig, lane_width=lane_width)``; its
-    differences to the checked-in kernels' study, per CSV, and the sweep's log (its wall time, the compile
-    excluded: the sweep warms its kernels first)."""
+def trig_study(out: Path | None = None, trig: str = "libm", lane_width: int = 0, sweep_args=(),
+               against: Path | None = None) -> dict:
+    """Run the thesis study (or the sweep of ``sweep_args``) with the kernels of
+    ``CodegenConfig(trig=trig, lane_width=lane_width)``; its differences to the checked-in kernels' study
+    (:data:`GOLDEN_SWEEP`, or the CSVs in ``against``), per CSV, and the sweep's log (its wall time, the
+    compile excluded: the sweep warms its kernels first)."""
     from beetleleg_gen.sweep import main
 
+    reference = Path(against) if against else GOLDEN_SWEEP
     with tempfile.TemporaryDirectory() as tmp:
         variant_models(Path(tmp), trig=trig, lane_width=lane_width)
         target = Path(out) if out else Path(tmp) / "sweep"
         log = io.StringIO()
         with contextlib.redirect_stdout(log):
-            status = main(["--out", str(target), "--format", "csv"])
+            status = main(["--out", str(target), "--format", "csv", *sweep_args])
         sys.stderr.write(log.getvalue())
         if status != 0:
             raise RuntimeError(f"the thesis study failed with the trig={trig!r}, lane_width={lane_width} kernels")
         report: dict = {"sweep_log": log.getvalue().strip().splitlines()}
-        for golden in sorted(GOLDEN_SWEEP.glob("*.csv")):
+        for golden in sorted(reference.glob("*.csv")):
             ours = target / golden.name
             report[golden.name] = {"bytes_equal": ours.read_bytes() == golden.read_bytes(),
                                    **compare_rows(_read(ours), _read(golden))}
@@ -120,5 +125,8 @@ if __name__ == "__main__":
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--trig", choices=("libm", "poly"), default="libm")
     ap.add_argument("--lanes", type=int, default=0)
-    a = ap.parse_args()
-    print(json.dumps(trig_study(a.out, a.trig, a.lanes), indent=1))
+    ap.add_argument("--against", type=Path, default=None)
+    argv = sys.argv[1:]
+    rest = argv[argv.index("--") + 1:] if "--" in argv else []
+    a = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
+    print(json.dumps(trig_study(a.out, a.trig, a.lanes, rest, a.against), indent=1))
