@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 8d91ce5f17633b4ca3f9ab06febd55b6f5cd120a2db1a4cbde8698c5aeab2270 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 3eacd9bde1eeacd66fff7d47db40e0d36a5c99502c8fa3fa2382316ca237613c (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '8d91ce5f17633b4ca3f9ab06febd55b6f5cd120a2db1a4cbde8698c5aeab2270'
+INPUTS_SHA256 = '3eacd9bde1eeacd66fff7d47db40e0d36a5c99502c8fa3fa2382316ca237613c'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -819,6 +819,8 @@ def _torque_at(tau, k, t):
     (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
     constant: its values are returned as they are, bit for bit. Out of line (not inlined in the
     step loop: +1 s of cold compile); a run with a constant table calls it once, at its start.
+    Callers pass k as an int64 (``int(0)`` for the first segment): numba compiles a function once
+    more for each constant int argument (its type is ``Literal[int]``), +0.2 s of cold compile.
     """
     last = tau.shape[0] - 1
     while k < last and tau[k + 1, TORQUE_T_S] <= t:
@@ -832,7 +834,7 @@ def _torque_at(tau, k, t):
 @njit(cache=True, fastmath=False, error_model='numpy')
 def torques_at(tau, t, out):
     """Array form of _torque_at: the joint torques (dyne*cm) of torque table tau at time t (s) into out."""
-    k, T = _torque_at(tau, 0, t)
+    k, T = _torque_at(tau, int(0), t)
     for j in range(N_JOINTS):
         out[j] = T[j]
 
@@ -960,7 +962,9 @@ def _stick_slip(d, s, P, T, t_f):
       (HYBRID_STICK), else it slips on with d = -sign(hold), the other way (HYBRID_REVERSE).
     """
     u = (s[0], s[1], s[2], s[3], s[4], 0.0, )
-    k, x = _deriv_call(MODE_LOCKED, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+    # int(): an int64 -- the constant alone (Literal[int]) would compile _deriv_call a second time,
+    # +2.7-4.1 s of cold compile (three-link)
+    k, x = _deriv_call(int(MODE_LOCKED), u[0], u[1], u[2], u[3], u[4], u[5], P, T)
     hold = x[AUX_HOLD_TORQUE]
     dn = -1.0 if hold > 0.0 else 1.0
     if d == 0.0:
@@ -1100,7 +1104,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     transitions = 0
     tb = 0.0                # the RK4 grid restarts at each transition: time (s) and step index of its origin
     sb = 0
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
@@ -1122,7 +1126,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
         g = _constraints(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
@@ -1604,7 +1608,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     zero_phases = 0
     transitions = 0
     t_phase = 0.0           # when the current phase began (s)
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
@@ -1625,7 +1629,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)      # it slips at the start
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
         g = _constraints(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 c08f457313bdc7a40a596bc689d976d6fbe20ce176779d701b51533f9447dcf8 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 e70c9d2f6a8c7a3303d7d6e37ba6cb7aed1d374485d86da52e59645422c91f14 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'c08f457313bdc7a40a596bc689d976d6fbe20ce176779d701b51533f9447dcf8'
+INPUTS_SHA256 = 'e70c9d2f6a8c7a3303d7d6e37ba6cb7aed1d374485d86da52e59645422c91f14'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -820,6 +820,8 @@ def _torque_at(tau, k, t):
     (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
     constant: its values are returned as they are, bit for bit. Out of line (not inlined in the
     step loop: +1 s of cold compile); a run with a constant table calls it once, at its start.
+    Callers pass k as an int64 (``int(0)`` for the first segment): numba compiles a function once
+    more for each constant int argument (its type is ``Literal[int]``), +0.2 s of cold compile.
     """
     last = tau.shape[0] - 1
     while k < last and tau[k + 1, TORQUE_T_S] <= t:
@@ -833,7 +835,7 @@ def _torque_at(tau, k, t):
 @njit(cache=True, fastmath=False, error_model='numpy')
 def torques_at(tau, t, out):
     """Array form of _torque_at: the joint torques (dyne*cm) of torque table tau at time t (s) into out."""
-    k, T = _torque_at(tau, 0, t)
+    k, T = _torque_at(tau, int(0), t)
     for j in range(N_JOINTS):
         out[j] = T[j]
 
@@ -961,7 +963,9 @@ def _stick_slip(d, s, P, T, t_f):
       (HYBRID_STICK), else it slips on with d = -sign(hold), the other way (HYBRID_REVERSE).
     """
     u = (s[0], s[1], s[2], s[3], s[4], 0.0, )
-    k, x = _deriv_call(MODE_LOCKED, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+    # int(): an int64 -- the constant alone (Literal[int]) would compile _deriv_call a second time,
+    # +2.7-4.1 s of cold compile (three-link)
+    k, x = _deriv_call(int(MODE_LOCKED), u[0], u[1], u[2], u[3], u[4], u[5], P, T)
     hold = x[AUX_HOLD_TORQUE]
     dn = -1.0 if hold > 0.0 else 1.0
     if d == 0.0:
@@ -1101,7 +1105,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     transitions = 0
     tb = 0.0                # the RK4 grid restarts at each transition: time (s) and step index of its origin
     sb = 0
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
@@ -1123,7 +1127,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
         g = _constraints(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
@@ -1605,7 +1609,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     zero_phases = 0
     transitions = 0
     t_phase = 0.0           # when the current phase began (s)
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
     g = _constraints(s, x, L, t_f)
@@ -1626,7 +1630,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)      # it slips at the start
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
         g = _constraints(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 4af69e7bae4b47257e2c9a226cb3307dd4cbf738a526e74a51f974dca7fb6012 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 a8a3b1531008ce4075d1131b087199ed854fde8ec224b14063af22ec176ce9ec (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '4af69e7bae4b47257e2c9a226cb3307dd4cbf738a526e74a51f974dca7fb6012'
+INPUTS_SHA256 = 'a8a3b1531008ce4075d1131b087199ed854fde8ec224b14063af22ec176ce9ec'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -533,6 +533,8 @@ def _torque_at(tau, k, t):
     (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
     constant: its values are returned as they are, bit for bit. Out of line (not inlined in the
     step loop: +1 s of cold compile); a run with a constant table calls it once, at its start.
+    Callers pass k as an int64 (``int(0)`` for the first segment): numba compiles a function once
+    more for each constant int argument (its type is ``Literal[int]``), +0.2 s of cold compile.
     """
     last = tau.shape[0] - 1
     while k < last and tau[k + 1, TORQUE_T_S] <= t:
@@ -546,7 +548,7 @@ def _torque_at(tau, k, t):
 @njit(cache=True, fastmath=False, error_model='numpy')
 def torques_at(tau, t, out):
     """Array form of _torque_at: the joint torques (dyne*cm) of torque table tau at time t (s) into out."""
-    k, T = _torque_at(tau, 0, t)
+    k, T = _torque_at(tau, int(0), t)
     for j in range(N_JOINTS):
         out[j] = T[j]
 
@@ -668,7 +670,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3],)
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
     g = _constraints(s, x, L, t_f)
@@ -1052,7 +1054,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
     event_mode = int(settings[S_EVENT_MODE])
     s = (y0[0], y0[1], y0[2], y0[3],)
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
     g = _constraints(s, x, L, t_f)
