@@ -373,7 +373,8 @@ def kernel_context(spec: Spec, config: CodegenConfig | None = None, eom: Equatio
     xin = {pose.x: "x_cm", pose.y: "y_cm"}
     outs = [("d", pose.d)] + [(f"a{i}", a) for i, a in enumerate(pose.angles)]
     lines, ops = em.block(outs, state="q", trig=False, extra_inputs=xin)
-    body = [f"q = np.full({n}, np.nan)"] + lines + [
+    # np.empty and a loop, not np.full: no compile of np.full's implementation (0.2 s of a cold first run)
+    body = [f"q = np.empty({n})", f"for i in range({n}):", "    q[i] = math.nan"] + lines + [
         "if not (d > 0.0 and d <= l1 + l2 and d >= abs(l1 - l2)):",
         "    return q",
     ] + [f"q[{i}] = {_angle_wrap(f'a{i}')}" for i in range(n)]

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 3eacd9bde1eeacd66fff7d47db40e0d36a5c99502c8fa3fa2382316ca237613c (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 814dfb2c3638eac2458846f7850c76175daf9094adcd29bd3865d187aca604e2 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '3eacd9bde1eeacd66fff7d47db40e0d36a5c99502c8fa3fa2382316ca237613c'
+INPUTS_SHA256 = '814dfb2c3638eac2458846f7850c76175daf9094adcd29bd3865d187aca604e2'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -451,7 +451,9 @@ def initial_angles(x_cm, y_cm, p):
     (thesis A.1/A.2); all NaN when the pose does not exist (foot-hip distance d
     outside [|l1 - l2|, l1 + l2])."""
     # ops: 2 acos, 4 add, 1 atan2, 4 div, 3 mul, 1 neg, 6 pow, 5 sub
-    q = np.full(3, np.nan)
+    q = np.empty(3)
+    for i in range(3):
+        q[i] = math.nan
     l1 = p[0]
     l2 = p[1]
     l3 = p[2]
@@ -715,6 +717,13 @@ def _constraints(s, x, L, t_f):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
+def _constraints_call(s, x, L, t_f):
+    """_constraints out of line: for the places a run passes once (its start, a phase's start, the
+    root finder), so that only the step loops carry an inlined copy of it (compile time)."""
+    return _constraints(s, x, L, t_f)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
 def constraints(y, aux, settings, t_f, out):
     """Array form of _constraints: out[c] for each row c of STOP_TABLE."""
     g = _constraints((y[0], y[1], y[2], y[3], y[4], y[5],), (aux[AUX_HOLD_TORQUE], aux[AUX_BODY_X_CM], aux[AUX_BODY_Y_CM], aux[AUX_MASS_OK], aux[AUX_GRF_X_DYN], aux[AUX_GRF_Y_DYN], ),
@@ -855,7 +864,7 @@ def _stop_value(mode, k, s, k1, t, P, tau, seg, t0, L, t_f):
     table tau, searched from its segment seg (at t0)."""
     sc, kc, xc = _advance_call(mode, s, k1, t, P, _torque_at(tau, seg, t0 + 0.5 * t)[1],
                                _torque_at(tau, seg, t0 + t)[1])
-    return _constraints(sc, xc, L, t_f)[k]
+    return _constraints_call(sc, xc, L, t_f)[k]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -997,10 +1006,12 @@ def _locate_rate(mode, d, s, k1, h, ga, gb, P, tau, seg, t0):
 
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _record(traj, row, t, s, x, phase):
     """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x, the phase (PHASE_STICK,
-    or the slip direction +-1.0)."""
+    or the slip direction +-1.0). Out of line: a run records from several places, and numba types every
+    inlined copy again (compile time; LLVM still inlines it). Row 0 is passed as ``int(0)``: a constant
+    (numba's Literal[int]) would compile a second version of it."""
     traj[row, TRAJ_T_S] = t
     for i in range(N_STATE):
         traj[row, TRAJ_STATE + i] = s[i]
@@ -1107,14 +1118,14 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x, d)
+        _record(traj, int(0), 0.0, s, x, d)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1128,7 +1139,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
         seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
         reason = REASON_NONE
         for c in range(N_CON):
@@ -1221,7 +1232,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
                 T0 = _torque_at(tau_run, seg, t_c)[1]
                 k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-                g = _constraints(s, x, L, tf_run)
+                g = _constraints_call(s, x, L, tf_run)
                 fmin, rmax = _foot_track(fmin, rmax, x)
                 c = _phase_stop(g)
                 if c >= 0:          # the new phase starts past a stop (the foot's force jumped): it ends here
@@ -1526,7 +1537,7 @@ def _dense_locate(mode, c, s, Q, h, ga, gb, P, tau_table, seg, varying, T0, t0, 
             break
         tc = roots.illinois_next(st)
         u, x, T = _dense_state(mode, s, Q, h, tc, P, tau_table, seg, varying, T0, t0)
-        st = roots.illinois_told(st, tc, _constraints(u, x, L, t_f)[c])
+        st = roots.illinois_told(st, tc, _constraints_call(u, x, L, t_f)[c])
     return roots.illinois_root(st)
 
 
@@ -1611,14 +1622,14 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x, d)
+        _record(traj, int(0), 0.0, s, x, d)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1631,7 +1642,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
         seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
         reason = REASON_NONE
         for c in range(N_CON):
@@ -1743,7 +1754,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
             mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
             T0 = _torque_at(tau_run, seg, t)[1]
             k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-            g = _constraints(s, x, L, tf_run)
+            g = _constraints_call(s, x, L, tf_run)
             fmin, rmax = _foot_track(fmin, rmax, x)
             c = _phase_stop(g)
             if c >= 0:          # the new phase starts past a stop (the foot's force jumped): it ends here
@@ -1763,7 +1774,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         if varying:
             seg, T0 = _torque_at(tau_run, seg, t)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         if nrow < rows:
             _record(traj, nrow, t, s, x, d)
             nrow += 1

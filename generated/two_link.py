@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 a8a3b1531008ce4075d1131b087199ed854fde8ec224b14063af22ec176ce9ec (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 3e6db900064104ccf77f6d2dffe7bc568398cb3e5ce7eca84a5390addeed64b6 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'a8a3b1531008ce4075d1131b087199ed854fde8ec224b14063af22ec176ce9ec'
+INPUTS_SHA256 = '3e6db900064104ccf77f6d2dffe7bc568398cb3e5ce7eca84a5390addeed64b6'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -318,7 +318,9 @@ def initial_angles(x_cm, y_cm, p):
     (thesis A.1/A.2); all NaN when the pose does not exist (foot-hip distance d
     outside [|l1 - l2|, l1 + l2])."""
     # ops: 2 acos, 4 add, 1 atan2, 4 div, 3 mul, 5 pow, 3 sub
-    q = np.full(2, np.nan)
+    q = np.empty(2)
+    for i in range(2):
+        q[i] = math.nan
     l1 = p[0]
     l2 = p[1]
     x_b = x_cm
@@ -426,6 +428,13 @@ def _constraints(s, x, L, t_f):
         L[S_FOOT_MU] * x[AUX_GRF_Y_DYN] - x[AUX_GRF_X_DYN] if L[S_FOOT_CONTACT] != 0.0 and L[S_FOOT_MU] < math.inf else math.inf,
         L[S_FOOT_MU] * x[AUX_GRF_Y_DYN] + x[AUX_GRF_X_DYN] if L[S_FOOT_CONTACT] != 0.0 and L[S_FOOT_MU] < math.inf else math.inf,
     )
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _constraints_call(s, x, L, t_f):
+    """_constraints out of line: for the places a run passes once (its start, a phase's start, the
+    root finder), so that only the step loops carry an inlined copy of it (compile time)."""
+    return _constraints(s, x, L, t_f)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -569,7 +578,7 @@ def _stop_value(mode, k, s, k1, t, P, tau, seg, t0, L, t_f):
     table tau, searched from its segment seg (at t0)."""
     sc, kc, xc = _advance_call(mode, s, k1, t, P, _torque_at(tau, seg, t0 + 0.5 * t)[1],
                                _torque_at(tau, seg, t0 + t)[1])
-    return _constraints(sc, xc, L, t_f)[k]
+    return _constraints_call(sc, xc, L, t_f)[k]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -591,9 +600,12 @@ def _locate(mode, k, s, k1, h, ga, gb, P, tau, seg, t0, L, t_f):
 
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _record(traj, row, t, s, x):
-    """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x."""
+    """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x. Out of line: a run
+    records from several places, and numba types every inlined copy again (compile time; LLVM still
+    inlines it). Row 0 is passed as ``int(0)``: a constant (numba's Literal[int]) would compile a
+    second version of it."""
     traj[row, TRAJ_T_S] = t
     for i in range(N_STATE):
         traj[row, TRAJ_STATE + i] = s[i]
@@ -673,14 +685,14 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x)
+        _record(traj, int(0), 0.0, s, x)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1007,7 +1019,7 @@ def _dense_locate(mode, c, s, Q, h, ga, gb, P, tau_table, seg, varying, T0, t0, 
             break
         tc = roots.illinois_next(st)
         u, x, T = _dense_state(mode, s, Q, h, tc, P, tau_table, seg, varying, T0, t0)
-        st = roots.illinois_told(st, tc, _constraints(u, x, L, t_f)[c])
+        st = roots.illinois_told(st, tc, _constraints_call(u, x, L, t_f)[c])
     return roots.illinois_root(st)
 
 
@@ -1057,14 +1069,14 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x)
+        _record(traj, int(0), 0.0, s, x)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1155,7 +1167,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         if varying:
             seg, T0 = _torque_at(tau, seg, t)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], P, T0)
-        g = _constraints(s, x, L, t_f)
+        g = _constraints_call(s, x, L, t_f)
         if nrow < rows:
             _record(traj, nrow, t, s, x)
             nrow += 1
