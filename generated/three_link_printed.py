@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 3f872ed41b07f1d1f52fa0d875ea46253b475f25634f64cde2d0e55caddc1bb7 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 b47c23f83c7034e26413b90f6da112e2fafed43664fa2f016e8af863143ce442 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 
 Units are cgs: lengths cm, masses g, time s, angles rad, torques dyne*cm
@@ -39,7 +39,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '3f872ed41b07f1d1f52fa0d875ea46253b475f25634f64cde2d0e55caddc1bb7'
+INPUTS_SHA256 = 'b47c23f83c7034e26413b90f6da112e2fafed43664fa2f016e8af863143ce442'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'b87e907b4974136367b06b95e2ad21b2589e3f6f1cf2a86f7e994ae82b66201e'
 
@@ -680,19 +680,14 @@ def _deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
     return (u3, u4, 0.0, a0, a1, 0.0), (hold, bx, by, mass_ok, fx, fy)
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
-def _deriv(mode, u0, u1, u2, u3, u4, u5, P, T):
-    """The right-hand side of run mode `mode`: (dy/dt, aux) as _deriv_<mode>."""
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _deriv_call(mode, u0, u1, u2, u3, u4, u5, P, T):
+    """The right-hand side of run mode `mode`, (dy/dt, aux) as _deriv_<mode>, out of line: for the
+    paths a run takes once (start, located stop), so that only the step loops carry inlined copies
+    of the right-hand sides (compile time; they call _deriv_<mode> themselves, chosen by mode)."""
     if mode == MODE_LOCKED:
         return _deriv_locked(u0, u1, u2, u3, u4, u5, P, T)
     return _deriv_free(u0, u1, u2, u3, u4, u5, P, T)
-
-
-@njit(cache=True, fastmath=False, error_model='numpy')
-def _deriv_call(mode, u0, u1, u2, u3, u4, u5, P, T):
-    """_deriv out of line: for the paths a run takes once (start, located stop), so that only
-    the step loop carries inlined copies of the right-hand side (compile time)."""
-    return _deriv(mode, u0, u1, u2, u3, u4, u5, P, T)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
@@ -758,7 +753,10 @@ def _advance(mode, s, k1, h, P, Tm, Te):
             u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
-        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
+        if mode == MODE_LOCKED:
+            k, x = _deriv_locked(u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
+        else:
+            k, x = _deriv_free(u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
@@ -1331,7 +1329,10 @@ def _dp_step(mode, s, K1, t, h, P, tau, seg, varying, T0, rtol, atol):
             u = (s[0] + h * (2.8462752525252526 * K1[0] + -10.757575757575758 * K2[0] + 8.906422717743473 * K3[0] + 0.2784090909090909 * K4[0] + -0.2735313036020583 * K5[0]), s[1] + h * (2.8462752525252526 * K1[1] + -10.757575757575758 * K2[1] + 8.906422717743473 * K3[1] + 0.2784090909090909 * K4[1] + -0.2735313036020583 * K5[1]), s[2] + h * (2.8462752525252526 * K1[2] + -10.757575757575758 * K2[2] + 8.906422717743473 * K3[2] + 0.2784090909090909 * K4[2] + -0.2735313036020583 * K5[2]), s[3] + h * (2.8462752525252526 * K1[3] + -10.757575757575758 * K2[3] + 8.906422717743473 * K3[3] + 0.2784090909090909 * K4[3] + -0.2735313036020583 * K5[3]), s[4] + h * (2.8462752525252526 * K1[4] + -10.757575757575758 * K2[4] + 8.906422717743473 * K3[4] + 0.2784090909090909 * K4[4] + -0.2735313036020583 * K5[4]), s[5] + h * (2.8462752525252526 * K1[5] + -10.757575757575758 * K2[5] + 8.906422717743473 * K3[5] + 0.2784090909090909 * K4[5] + -0.2735313036020583 * K5[5]), )
         else:
             u = (s[0] + h * (0.09114583333333333 * K1[0] + 0.44923629829290207 * K3[0] + 0.6510416666666666 * K4[0] + -0.322376179245283 * K5[0] + 0.13095238095238096 * K6[0]), s[1] + h * (0.09114583333333333 * K1[1] + 0.44923629829290207 * K3[1] + 0.6510416666666666 * K4[1] + -0.322376179245283 * K5[1] + 0.13095238095238096 * K6[1]), s[2] + h * (0.09114583333333333 * K1[2] + 0.44923629829290207 * K3[2] + 0.6510416666666666 * K4[2] + -0.322376179245283 * K5[2] + 0.13095238095238096 * K6[2]), s[3] + h * (0.09114583333333333 * K1[3] + 0.44923629829290207 * K3[3] + 0.6510416666666666 * K4[3] + -0.322376179245283 * K5[3] + 0.13095238095238096 * K6[3]), s[4] + h * (0.09114583333333333 * K1[4] + 0.44923629829290207 * K3[4] + 0.6510416666666666 * K4[4] + -0.322376179245283 * K5[4] + 0.13095238095238096 * K6[4]), s[5] + h * (0.09114583333333333 * K1[5] + 0.44923629829290207 * K3[5] + 0.6510416666666666 * K4[5] + -0.322376179245283 * K5[5] + 0.13095238095238096 * K6[5]), )
-        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        if mode == MODE_LOCKED:
+            k, x = _deriv_locked(u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        else:
+            k, x = _deriv_free(u[0], u[1], u[2], u[3], u[4], u[5], P, T)
         if stage == 0:
             K2 = k
         elif stage == 1:
