@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 56b9c1c2ddf8a2312e42a0f551219911ec025116cf249f9efab9dac5a6e8b076 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 9d475762c567bde3262494221edd673bcaabec5f8f391cda2df139256815ec0e (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '56b9c1c2ddf8a2312e42a0f551219911ec025116cf249f9efab9dac5a6e8b076'
+INPUTS_SHA256 = '9d475762c567bde3262494221edd673bcaabec5f8f391cda2df139256815ec0e'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -434,7 +434,9 @@ def initial_angles(x_cm, y_cm, p):
     (thesis A.1/A.2); all NaN when the pose does not exist (foot-hip distance d
     outside [|l1 - l2|, l1 + l2])."""
     # ops: 2 acos, 4 add, 1 atan2, 4 div, 3 mul, 1 neg, 6 pow, 5 sub
-    q = np.full(3, np.nan)
+    q = np.empty(3)
+    for i in range(3):
+        q[i] = math.nan
     l1 = p[0]
     l2 = p[1]
     l3 = p[2]
@@ -851,19 +853,14 @@ def _lanes_deriv_locked(u0, u1, u2, u3, u4, u5, P, T):
     return (u3, u4, 0.0, a0, a1, 0.0), (hold, bx, by, mass_ok, fx, fy)
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
-def _deriv(mode, u0, u1, u2, u3, u4, u5, P, T):
-    """The right-hand side of run mode `mode`: (dy/dt, aux) as _deriv_<mode>."""
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _deriv_call(mode, u0, u1, u2, u3, u4, u5, P, T):
+    """The right-hand side of run mode `mode`, (dy/dt, aux) as _deriv_<mode>, out of line: for the
+    paths a run takes once (start, located stop), so that only the step loops carry inlined copies
+    of the right-hand sides (compile time; they call _deriv_<mode> themselves, chosen by mode)."""
     if mode == MODE_LOCKED:
         return _deriv_locked(u0, u1, u2, u3, u4, u5, P, T)
     return _deriv_free(u0, u1, u2, u3, u4, u5, P, T)
-
-
-@njit(cache=True, fastmath=False, error_model='numpy')
-def _deriv_call(mode, u0, u1, u2, u3, u4, u5, P, T):
-    """_deriv out of line: for the paths a run takes once (start, located stop), so that only
-    the step loop carries inlined copies of the right-hand side (compile time)."""
-    return _deriv(mode, u0, u1, u2, u3, u4, u5, P, T)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy', inline='always')
@@ -886,6 +883,13 @@ def _constraints(s, x, L, t_f):
         L[S_FOOT_MU] * x[AUX_GRF_Y_DYN] - x[AUX_GRF_X_DYN] if L[S_FOOT_CONTACT] != 0.0 and L[S_FOOT_MU] < math.inf else math.inf,
         L[S_FOOT_MU] * x[AUX_GRF_Y_DYN] + x[AUX_GRF_X_DYN] if L[S_FOOT_CONTACT] != 0.0 and L[S_FOOT_MU] < math.inf else math.inf,
     )
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _constraints_call(s, x, L, t_f):
+    """_constraints out of line: for the places a run passes once (its start, a phase's start, the
+    root finder), so that only the step loops carry an inlined copy of it (compile time)."""
+    return _constraints(s, x, L, t_f)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -922,7 +926,10 @@ def _advance(mode, s, k1, h, P, Tm, Te):
             u = (s[0] + ch * k[0], s[1] + ch * k[1], s[2] + ch * k[2], s[3] + ch * k[3], s[4] + ch * k[4], s[5] + ch * k[5], )
         else:
             u = (s[0] + h6 * acc[0], s[1] + h6 * acc[1], s[2] + h6 * acc[2], s[3] + h6 * acc[3], s[4] + h6 * acc[4], s[5] + h6 * acc[5], )
-        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
+        if mode == MODE_LOCKED:
+            k, x = _deriv_locked(u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
+        else:
+            k, x = _deriv_free(u[0], u[1], u[2], u[3], u[4], u[5], P, Tm if stage < 2 else Te)
         if stage < 3:
             w = 1.0 if stage == 2 else 2.0
             acc = (acc[0] + w * k[0], acc[1] + w * k[1], acc[2] + w * k[2], acc[3] + w * k[3], acc[4] + w * k[4], acc[5] + w * k[5], )
@@ -993,6 +1000,8 @@ def _torque_at(tau, k, t):
     (the knot at or before an earlier time), so a run walks its table once. A one-row table is a
     constant: its values are returned as they are, bit for bit. Out of line (not inlined in the
     step loop: +1 s of cold compile); a run with a constant table calls it once, at its start.
+    Callers pass k as an int64 (``int(0)`` for the first segment): numba compiles a function once
+    more for each constant int argument (its type is ``Literal[int]``), +0.2 s of cold compile.
     """
     last = tau.shape[0] - 1
     while k < last and tau[k + 1, TORQUE_T_S] <= t:
@@ -1006,7 +1015,7 @@ def _torque_at(tau, k, t):
 @njit(cache=True, fastmath=False, error_model='numpy')
 def torques_at(tau, t, out):
     """Array form of _torque_at: the joint torques (dyne*cm) of torque table tau at time t (s) into out."""
-    k, T = _torque_at(tau, 0, t)
+    k, T = _torque_at(tau, int(0), t)
     for j in range(N_JOINTS):
         out[j] = T[j]
 
@@ -1027,7 +1036,7 @@ def _stop_value(mode, k, s, k1, t, P, tau, seg, t0, L, t_f):
     table tau, searched from its segment seg (at t0)."""
     sc, kc, xc = _advance_call(mode, s, k1, t, P, _torque_at(tau, seg, t0 + 0.5 * t)[1],
                                _torque_at(tau, seg, t0 + t)[1])
-    return _constraints(sc, xc, L, t_f)[k]
+    return _constraints_call(sc, xc, L, t_f)[k]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -1134,7 +1143,9 @@ def _stick_slip(d, s, P, T, t_f):
       (HYBRID_STICK), else it slips on with d = -sign(hold), the other way (HYBRID_REVERSE).
     """
     u = (s[0], s[1], s[2], s[3], s[4], 0.0, )
-    k, x = _deriv_call(MODE_LOCKED, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+    # int(): an int64 -- the constant alone (Literal[int]) would compile _deriv_call a second time,
+    # +2.7-4.1 s of cold compile (three-link)
+    k, x = _deriv_call(int(MODE_LOCKED), u[0], u[1], u[2], u[3], u[4], u[5], P, T)
     hold = x[AUX_HOLD_TORQUE]
     dn = -1.0 if hold > 0.0 else 1.0
     if d == 0.0:
@@ -1167,10 +1178,12 @@ def _locate_rate(mode, d, s, k1, h, ga, gb, P, tau, seg, t0):
 
 
 
-@njit(cache=True, fastmath=False, error_model='numpy', inline='always')
+@njit(cache=True, fastmath=False, error_model='numpy')
 def _record(traj, row, t, s, x, phase):
     """Write one TRAJ_COLUMNS row: time t (s), the state tuple s, the aux tuple x, the phase (PHASE_STICK,
-    or the slip direction +-1.0)."""
+    or the slip direction +-1.0). Out of line: a run records from several places, and numba types every
+    inlined copy again (compile time; LLVM still inlines it). Row 0 is passed as ``int(0)``: a constant
+    (numba's Literal[int]) would compile a second version of it."""
     traj[row, TRAJ_T_S] = t
     for i in range(N_STATE):
         traj[row, TRAJ_STATE + i] = s[i]
@@ -1274,17 +1287,17 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
     transitions = 0
     tb = 0.0                # the RK4 grid restarts at each transition: time (s) and step index of its origin
     sb = 0
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x, d)
+        _record(traj, int(0), 0.0, s, x, d)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1296,9 +1309,9 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
         reason = REASON_NONE
         for c in range(N_CON):
@@ -1391,7 +1404,7 @@ def run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out):
                 mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
                 T0 = _torque_at(tau_run, seg, t_c)[1]
                 k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-                g = _constraints(s, x, L, tf_run)
+                g = _constraints_call(s, x, L, tf_run)
                 fmin, rmax = _foot_track(fmin, rmax, x)
                 c = _phase_stop(g)
                 if c >= 0:          # the new phase starts past a stop (the foot's force jumped): it ends here
@@ -1489,7 +1502,10 @@ def _dp_step(mode, s, K1, t, h, P, tau, seg, varying, T0, rtol, atol):
             u = (s[0] + h * (2.8462752525252526 * K1[0] + -10.757575757575758 * K2[0] + 8.906422717743473 * K3[0] + 0.2784090909090909 * K4[0] + -0.2735313036020583 * K5[0]), s[1] + h * (2.8462752525252526 * K1[1] + -10.757575757575758 * K2[1] + 8.906422717743473 * K3[1] + 0.2784090909090909 * K4[1] + -0.2735313036020583 * K5[1]), s[2] + h * (2.8462752525252526 * K1[2] + -10.757575757575758 * K2[2] + 8.906422717743473 * K3[2] + 0.2784090909090909 * K4[2] + -0.2735313036020583 * K5[2]), s[3] + h * (2.8462752525252526 * K1[3] + -10.757575757575758 * K2[3] + 8.906422717743473 * K3[3] + 0.2784090909090909 * K4[3] + -0.2735313036020583 * K5[3]), s[4] + h * (2.8462752525252526 * K1[4] + -10.757575757575758 * K2[4] + 8.906422717743473 * K3[4] + 0.2784090909090909 * K4[4] + -0.2735313036020583 * K5[4]), s[5] + h * (2.8462752525252526 * K1[5] + -10.757575757575758 * K2[5] + 8.906422717743473 * K3[5] + 0.2784090909090909 * K4[5] + -0.2735313036020583 * K5[5]), )
         else:
             u = (s[0] + h * (0.09114583333333333 * K1[0] + 0.44923629829290207 * K3[0] + 0.6510416666666666 * K4[0] + -0.322376179245283 * K5[0] + 0.13095238095238096 * K6[0]), s[1] + h * (0.09114583333333333 * K1[1] + 0.44923629829290207 * K3[1] + 0.6510416666666666 * K4[1] + -0.322376179245283 * K5[1] + 0.13095238095238096 * K6[1]), s[2] + h * (0.09114583333333333 * K1[2] + 0.44923629829290207 * K3[2] + 0.6510416666666666 * K4[2] + -0.322376179245283 * K5[2] + 0.13095238095238096 * K6[2]), s[3] + h * (0.09114583333333333 * K1[3] + 0.44923629829290207 * K3[3] + 0.6510416666666666 * K4[3] + -0.322376179245283 * K5[3] + 0.13095238095238096 * K6[3]), s[4] + h * (0.09114583333333333 * K1[4] + 0.44923629829290207 * K3[4] + 0.6510416666666666 * K4[4] + -0.322376179245283 * K5[4] + 0.13095238095238096 * K6[4]), s[5] + h * (0.09114583333333333 * K1[5] + 0.44923629829290207 * K3[5] + 0.6510416666666666 * K4[5] + -0.322376179245283 * K5[5] + 0.13095238095238096 * K6[5]), )
-        k, x = _deriv(mode, u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        if mode == MODE_LOCKED:
+            k, x = _deriv_locked(u[0], u[1], u[2], u[3], u[4], u[5], P, T)
+        else:
+            k, x = _deriv_free(u[0], u[1], u[2], u[3], u[4], u[5], P, T)
         if stage == 0:
             K2 = k
         elif stage == 1:
@@ -1696,7 +1712,7 @@ def _dense_locate(mode, c, s, Q, h, ga, gb, P, tau_table, seg, varying, T0, t0, 
             break
         tc = roots.illinois_next(st)
         u, x, T = _dense_state(mode, s, Q, h, tc, P, tau_table, seg, varying, T0, t0)
-        st = roots.illinois_told(st, tc, _constraints(u, x, L, t_f)[c])
+        st = roots.illinois_told(st, tc, _constraints_call(u, x, L, t_f)[c])
     return roots.illinois_root(st)
 
 
@@ -1778,17 +1794,17 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
     zero_phases = 0
     transitions = 0
     t_phase = 0.0           # when the current phase began (s)
-    seg, T0 = _torque_at(tau, 0, 0.0)
+    seg, T0 = _torque_at(tau, int(0), 0.0)
     varying = tau.shape[0] > 1          # a one-row table is a constant: its torques stay in registers
     k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-    g = _constraints(s, x, L, t_f)
+    g = _constraints_call(s, x, L, t_f)
     x_start = x[AUX_BODY_X_CM]
     y_start = x[AUX_BODY_Y_CM]
     fmin, rmax = _foot_track(math.inf, math.nan, x)
     rows = traj.shape[0]
     nrow = 0
     if rows > 0:
-        _record(traj, 0, 0.0, s, x, d)
+        _record(traj, int(0), 0.0, s, x, d)
         nrow = 1
     reason = REASON_NONE
     for c in range(N_CON):
@@ -1799,9 +1815,9 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         d, s, kind = _stick_slip(PHASE_STICK, s, P, T0, t_f)      # it slips at the start
         slips = 1
         mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
-        seg, T0 = _torque_at(tau_run, 0, 0.0)
+        seg, T0 = _torque_at(tau_run, int(0), 0.0)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         fmin, rmax = _foot_track(fmin, rmax, x)
         reason = REASON_NONE
         for c in range(N_CON):
@@ -1913,7 +1929,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
             mode, tau_run, tf_run = _phase(d, tau, t_k, t_f)
             T0 = _torque_at(tau_run, seg, t)[1]
             k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-            g = _constraints(s, x, L, tf_run)
+            g = _constraints_call(s, x, L, tf_run)
             fmin, rmax = _foot_track(fmin, rmax, x)
             c = _phase_stop(g)
             if c >= 0:          # the new phase starts past a stop (the foot's force jumped): it ends here
@@ -1933,7 +1949,7 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
         if varying:
             seg, T0 = _torque_at(tau_run, seg, t)
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T0)
-        g = _constraints(s, x, L, tf_run)
+        g = _constraints_call(s, x, L, tf_run)
         if nrow < rows:
             _record(traj, nrow, t, s, x, d)
             nrow += 1
@@ -2374,10 +2390,10 @@ def _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, ou
         pos += 1
         s = (y0s[i][0], y0s[i][1], y0s[i][2], y0s[i][3], y0s[i][4], y0s[i][5],)
         P = (ps[i][0], ps[i][1], ps[i][2], ps[i][3], ps[i][4], ps[i][5], ps[i][6],)
-        T = _torque_at(taus[i], 0, 0.0)[1]      # constant torques: a one-row table (the caller checks)
+        T = _torque_at(taus[i], int(0), 0.0)[1]      # constant torques: a one-row table (the caller checks)
         t_f = t_fs[i]
         k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-        g = _constraints(s, x, L, t_f)
+        g = _constraints_call(s, x, L, t_f)
         outs[i, OUT_X_START_CM] = x[AUX_BODY_X_CM]
         outs[i, OUT_Y_START_CM] = x[AUX_BODY_Y_CM]
         reason = REASON_NONE
