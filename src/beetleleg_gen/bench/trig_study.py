@@ -1,18 +1,20 @@
 """What a sin/cos or a batch path changes in the thesis study's results.
 
 ``python -m beetleleg_gen.bench.trig_study [--out DIR] [--trig libm|poly] [--lanes W] [--against DIR]
-[-- SWEEP ARGS]`` renders the shipped models with ``CodegenConfig(trig=..., lane_width=W)`` (default ``--trig libm --lanes 0``: the C library's
-sin/cos, every batch on the scalar kernel -- the kernels before the vectorisable trig became the default)
-into a temporary folder (the checked-in ``generated/`` is left alone), registers them under their own names
-for this process only, runs the thesis study (``python -m beetleleg_gen.sweep``, CSVs) and compares every
-row with the study of the checked-in kernels (``tests/golden/sweep/``, which they reproduce byte for byte):
-``--trig libm`` shows what the trig moves; ``--trig poly --lanes 0`` runs every batch through the scalar
-``run_batch`` instead of the lane kernel, and gives the same bytes. After ``--``, any other sweep's
-arguments (a tuned map, say) in place of the thesis study, compared with the CSVs of ``--against`` (the
-same sweep run with the checked-in kernels) instead of the goldens. Per CSV and model, the largest absolute difference of every
-numeric column (``time_ms``, ``xtravel_mm``, ``T2`` of the tuned rows, ``value`` of the summary grids, the
-trajectories' columns ...; those that differ), and the rows whose stop reason or step count changed. It
-prints JSON (the sweep's own lines go to stderr). Needs the derivation stage (sympy, jinja2).
+[--modules DIR] [-- SWEEP ARGS]`` renders the shipped models with ``CodegenConfig(trig=..., lane_width=W)``
+(default ``--trig libm --lanes 0``: the C library's sin/cos, every batch on the scalar kernel -- the kernels
+before the vectorisable trig became the default) into a temporary folder (the checked-in ``generated/`` is
+left alone), registers them under their own names for this process only, runs the thesis study
+(``python -m beetleleg_gen.sweep``, CSVs) and compares every row with the study of the checked-in kernels
+(``tests/golden/sweep/``, which they reproduce byte for byte): ``--trig libm`` shows what the trig moves;
+``--trig poly --lanes 0`` runs every batch through the scalar ``run_batch`` instead of the lane kernel, and
+gives the same bytes. After ``--``, any other sweep's arguments (a tuned map, say) in place of the thesis
+study, compared with the CSVs of ``--against`` (the same sweep run with the checked-in kernels) instead of
+the goldens. ``--modules DIR`` keeps the rendered modules there, so that a second run times the sweep with
+numba's cache warm. Per CSV and model, the largest absolute difference of every numeric column
+(``time_ms``, ``xtravel_mm``, ``T2`` of the tuned rows, ``value`` of the summary grids, the trajectories'
+columns ...; those that differ), and the rows whose stop reason or step count changed. It prints JSON (the
+sweep's own lines go to stderr). Needs the derivation stage (sympy, jinja2).
 
 Examples
 --------
@@ -53,7 +55,9 @@ def variant_models(out_dir: Path, models=("two-link", "three-link"), trig: str =
     for name in models:
         spec = specs[name]
         path = Path(out_dir) / f"{spec.module_name}_{trig}{lane_width or ''}.py"
-        path.write_text(render_model(spec, CodegenConfig(trig=trig, lane_width=lane_width)), encoding="utf-8")
+        src = render_model(spec, CodegenConfig(trig=trig, lane_width=lane_width))
+        if not path.is_file() or path.read_text(encoding="utf-8") != src:     # unchanged: numba's cache holds
+            path.write_text(src, encoding="utf-8")
         mod_name = f"beetleleg_gen_trig_study.{path.stem}"
         register_model(Model(name, load_module_file(path, mod_name)))
         paths[name] = str(path)
@@ -93,16 +97,20 @@ def _read(path: Path) -> list[dict]:
 
 
 def trig_study(out: Path | None = None, trig: str = "libm", lane_width: int = 0, sweep_args=(),
-               against: Path | None = None) -> dict:
+               against: Path | None = None, modules: Path | None = None) -> dict:
     """Run the thesis study (or the sweep of ``sweep_args``) with the kernels of
     ``CodegenConfig(trig=trig, lane_width=lane_width)``; its differences to the checked-in kernels' study
     (:data:`GOLDEN_SWEEP`, or the CSVs in ``against``), per CSV, and the sweep's log (its wall time, the
-    compile excluded: the sweep warms its kernels first)."""
+    compile excluded: the sweep warms its kernels first, but kernels it does not warm compile inside the
+    study's time). ``modules``: the folder the variant modules are rendered into (kept, so that a second run
+    loads them from numba's cache and times the study warm); default a temporary one."""
     from beetleleg_gen.sweep import main
 
     reference = Path(against) if against else GOLDEN_SWEEP
     with tempfile.TemporaryDirectory() as tmp:
-        variant_models(Path(tmp), trig=trig, lane_width=lane_width)
+        if modules:
+            Path(modules).mkdir(parents=True, exist_ok=True)
+        variant_models(Path(modules or tmp), trig=trig, lane_width=lane_width)
         target = Path(out) if out else Path(tmp) / "sweep"
         log = io.StringIO()
         with contextlib.redirect_stdout(log):
@@ -126,7 +134,8 @@ if __name__ == "__main__":
     ap.add_argument("--trig", choices=("libm", "poly"), default="libm")
     ap.add_argument("--lanes", type=int, default=0)
     ap.add_argument("--against", type=Path, default=None)
+    ap.add_argument("--modules", type=Path, default=None)
     argv = sys.argv[1:]
     rest = argv[argv.index("--") + 1:] if "--" in argv else []
     a = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
-    print(json.dumps(trig_study(a.out, a.trig, a.lanes, rest, a.against), indent=1))
+    print(json.dumps(trig_study(a.out, a.trig, a.lanes, rest, a.against, a.modules), indent=1))
