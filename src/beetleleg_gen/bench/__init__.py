@@ -57,8 +57,9 @@ The modules, in the order a bench uses them
 :mod:`~beetleleg_gen.bench.report`
     ``bench.json`` and ``bench.txt``;
 :mod:`~beetleleg_gen.bench.trig`, :mod:`~beetleleg_gen.bench.trig_study`, :mod:`~beetleleg_gen.bench.cold_start`
-    the opt-in vectorisable sin/cos (error in ulp against mpmath, how a loop over it compiled), what it
-    changes in the thesis study, and the cold first run of the opt-in kernels (each ``python -m``).
+    the vectorisable sin/cos (error in ulp against mpmath, how a loop over it compiled), what it and the
+    lane kernel change in a sweep against the libm kernels and the scalar path, and the cold first run of
+    the kernels and their variants (each ``python -m``).
 
 Importing this package imports none of them: ``python -m beetleleg_gen.bench.first_run`` measures a fresh
 process's imports, which start after this package's.

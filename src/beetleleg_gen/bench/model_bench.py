@@ -233,8 +233,8 @@ class ModelBench:
             self._plan_balanced_batch_rows(h, steps)
 
     def _plan_lanes_rows(self) -> None:
-        """The lock-step lane kernel (``--lanes W``) on one thread and on all (sweep set), two blocks of
-        lanes per thread."""
+        """The lock-step lane kernel (the checked-in one, or with ``--lanes W`` one of W lanes) on one thread
+        and on all (sweep set), two blocks of lanes per thread."""
         nb = self.nb
         if nb.lanes is None or self.hn is None:
             return

@@ -7,7 +7,7 @@ the model lives here and is called from those kernels: the in-step root finder
 (:mod:`.roots`), the torque tuner's scan and Brent refinement (:mod:`.tuning`),
 the interface layouts both sides share (:mod:`.layout`), and a sin/cos that LLVM
 can vectorise, identical on every machine (:mod:`.trig`, with the fused multiply-add of
-:mod:`.fused`; opt-in: ``CodegenConfig(trig="poly")``).
+:mod:`.fused`; ``CodegenConfig(trig="poly")``, the default).
 
 numba caches a compiled kernel together with the code it calls but checks only
 the kernel's own file for changes. So the generated modules record
