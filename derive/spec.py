@@ -117,7 +117,7 @@ MAX_NAME_LENGTH = 64
 #: imports, constants, kernels; the per-run-mode kernels match _MODE_KERNEL below
 GENERATED_MODULE_NAMES = frozenset({
     "math", "np", "njit", "prange", "roots", "tuning",
-    "_deriv", "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_ytravel", "eval_rhs",
+    "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_ytravel", "eval_rhs",
     "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
     "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
     "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 9d475762c567bde3262494221edd673bcaabec5f8f391cda2df139256815ec0e (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 ebeef9c8fae4d8016022a426c0b5b333de8e5445afc7ac942c747cf3b18edc6e (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '9d475762c567bde3262494221edd673bcaabec5f8f391cda2df139256815ec0e'
+INPUTS_SHA256 = 'ebeef9c8fae4d8016022a426c0b5b333de8e5445afc7ac942c747cf3b18edc6e'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -968,7 +968,7 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def eval_rhs(mode, y, p, tau, dy, aux):
-    """Array form of _deriv: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
+    """Array form of _deriv_call: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
     joint); aux as AUX_FIELDS."""
     d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
     for i in range(N_STATE):

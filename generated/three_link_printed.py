@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 b1cf14e761ea628bec0f21026e35a2e74701bfbb8d921ffca46892117d788439 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 21ab1fad49e16e1735810174ff826c189431af3bc183b4f9bd5350c49371bd3f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'b1cf14e761ea628bec0f21026e35a2e74701bfbb8d921ffca46892117d788439'
+INPUTS_SHA256 = '21ab1fad49e16e1735810174ff826c189431af3bc183b4f9bd5350c49371bd3f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -969,7 +969,7 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def eval_rhs(mode, y, p, tau, dy, aux):
-    """Array form of _deriv: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
+    """Array form of _deriv_call: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
     joint); aux as AUX_FIELDS."""
     d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], y[4], y[5], (p[0], p[1], p[2], p[3], p[4], p[5], p[6],), (tau[0], tau[1], tau[2],))
     for i in range(N_STATE):

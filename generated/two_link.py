@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 3d9a5062c57edbebac9e2459b30cc441077ffd2a49307cba0e83cf20de9c60fe (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 b9feb05d563dd06e8a16655fc3e3eaa79adab6759b3688b7d1897a77521cdd07 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = '3d9a5062c57edbebac9e2459b30cc441077ffd2a49307cba0e83cf20de9c60fe'
+INPUTS_SHA256 = 'b9feb05d563dd06e8a16655fc3e3eaa79adab6759b3688b7d1897a77521cdd07'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
 
@@ -551,7 +551,7 @@ def _advance_call(mode, s, k1, h, P, Tm, Te):
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def eval_rhs(mode, y, p, tau, dy, aux):
-    """Array form of _deriv: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
+    """Array form of _deriv_call: dy = f(y) for parameters p and joint torques tau (dyne*cm, one per
     joint); aux as AUX_FIELDS."""
     d, x = _deriv_call(mode, y[0], y[1], y[2], y[3], (p[0], p[1], p[2], p[3], p[4],), (tau[0], tau[1],))
     for i in range(N_STATE):
