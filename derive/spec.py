@@ -117,7 +117,7 @@ MAX_NAME_LENGTH = 64
 #: imports, constants, kernels; the per-run-mode kernels match _MODE_KERNEL below
 GENERATED_MODULE_NAMES = frozenset({
     "math", "np", "njit", "prange", "roots", "tuning",
-    "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_ytravel", "eval_rhs",
+    "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_tune_told", "eval_rhs",
     "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
     "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
     "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",
@@ -126,7 +126,7 @@ GENERATED_MODULE_NAMES = frozenset({
     "N_AUX", "N_CON", "INIT_STATUS", "TUNE_STATUS", "TUNE_FIELDS",
     "mass_matrix", "velocity_terms", "gravity_terms", "energy", "body_position", "body_velocity",
     "joint_positions", "initial_angles", "initial_states", "constraints", "_constraints", "_record", "muscle_states",
-    "run_dopri5", "run_batch_dopri5", "tune_dopri5", "tune_one_dopri5", "_ytravel_dopri5", "_dp_step",
+    "run_dopri5", "run_batch_dopri5", "tune_dopri5", "tune_one_dopri5", "_dp_step",
     "_dp_step_call", "_dp_fault", "_dp_initial_step", "_dense_coeffs", "_dense_at", "_dense_state", "_dense_locate",
     "_transition", "run_batch_lanes", "ssin", "scos", "ssincos", "vsin", "vcos", "vsincos",
 })

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 ebeef9c8fae4d8016022a426c0b5b333de8e5445afc7ac942c747cf3b18edc6e (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 298c7d7eb3b05c82fbcf939065291f1ecfe26cff82870c9a5263fe7ed148b29d (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -34,16 +34,16 @@ from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the int
     EVENT_GRID_BEFORE, EVENT_LOCATED, EVENT_MODES, N_AUX, N_OUT, N_TUNE, OUT_FIELDS, OUT_FRICTION_RATIO_MAX,
     OUT_GRF_Y_MIN_DYN, OUT_HOLD_TORQUE_END, OUT_REASON, OUT_REJECTED, OUT_ROWS, OUT_SLIP_EVENTS, OUT_SLIP_REVERSALS,
     OUT_SLIP_TIME_S, OUT_STEPS, OUT_T_END_S, OUT_X_END_CM, OUT_X_START_CM, OUT_Y_END_CM, OUT_Y_START_CM,
-    REASON_NONE, SOLVED, TUNE_FIELDS, TUNE_RUN_OUT, TUNE_RUNS, TUNE_STATUS)
+    REASON_NONE, SOLVED, TUNE_FIELDS, TUNE_RUN_OUT, TUNE_RUNS, TUNE_STATUS, TUNE_T2)
 
 # ==== Interface: the named layouts of this module's kernel arrays ============================
 MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'ebeef9c8fae4d8016022a426c0b5b333de8e5445afc7ac942c747cf3b18edc6e'
+INPUTS_SHA256 = '298c7d7eb3b05c82fbcf939065291f1ecfe26cff82870c9a5263fe7ed148b29d'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = '04b7ea85ea04eaaf9918a39cd2e6be5e107ebf237df66ffd4b01679f3b1061d2'
+SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -2053,16 +2053,18 @@ def _drive(T2, tau):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _ytravel(T2, mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out):
-    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out.
+def _tune_told(row, grid, out, tol_mm, tol_T2, maxiter, res):
+    """The tuner row of a position told the run it asked for (OUT_FIELDS out): the next T2 (dyne*cm) to
+    run, or the tuning is over (row's phase tuning.PHASE_DONE, TUNE_FIELDS complete in res).
 
-    A run that diverged (REASON_NON_FINITE) or met a mass matrix that is not positive definite
-    (REASON_SINGULAR_MASS) gives ytravel NaN: its last regular state is no answer."""
-    _drive(T2, tau)
-    run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+    ytravel (mm) = 10 (y_end - y_start), NaN for a run that diverged (REASON_NON_FINITE) or met a
+    mass matrix that is not positive definite (REASON_SINGULAR_MASS): its last regular state is no
+    answer. Out of line: every tuner's driver calls it (tune_one, tune_lanes).
+    """
+    f = (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0
     if out[OUT_REASON] == REASON_NON_FINITE or out[OUT_REASON] == REASON_SINGULAR_MASS:
-        return np.nan, out[OUT_REASON], out[OUT_STEPS]
-    return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
+        f = np.nan
+    return tuning.tuner_told(row, grid, f, out[OUT_REASON], out[OUT_STEPS], out, tol_mm, tol_T2, maxiter, res)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -2071,43 +2073,24 @@ def tune_one(mode, y0, p, t_f, settings, h, t_max, grid, tol_mm, tol_T2, maxiter
 
     Scans grid (T2, increasing) for a sign change of ytravel, then refines by Brent's
     method to |ytravel| <= tol_mm (mm) or a bracket narrower than tol_T2 (dyne*cm), at
-    most maxiter refinement runs: the decisions are beetleleg_gen.solvers.tuning's, the
-    runs this model's. Writes TUNE_FIELDS to res (reasons as STOP_REASONS codes) and the
-    final state of the run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly
-    as run() gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
+    most maxiter refinement runs: the decisions are beetleleg_gen.solvers.tuning's
+    (tuner_told), the runs this model's, one after another (tune_lanes runs them in lanes).
+    Writes TUNE_FIELDS to res (reasons as STOP_REASONS codes) and the final state of the
+    run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly as run()
+    gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
     """
     tau = np.zeros((1, N_TORQUE))
     traj = np.empty((0, N_TRAJ))
     out = np.empty(N_OUT)
-    for k in range(N_TUNE):
-        res[k] = np.nan
-    for k in range(N_STATE):
-        y_end[k] = np.nan
-    f, r, steps = _ytravel(grid[0], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
-    sc = tuning.scan_start(grid[0], f, r, steps)
-    k = 1
-    while tuning.scan_goes_on(sc) and k < grid.shape[0]:
-        f, r, steps = _ytravel(grid[k], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
-        sc = tuning.scan_told(sc, grid[k], f, r, steps)
-        k += 1
-    st = tuning.brent_start(sc)
-    status = tuning.BRENT_EVALUATE
-    while tuning.scan_bracketed(sc):
-        st, status = tuning.brent_step(st, tol_mm, tol_T2, maxiter)
-        if status != tuning.BRENT_EVALUATE:
-            break
-        f, r, steps = _ytravel(st[tuning.BRENT_B], mode, y0, p, t_f, settings, h, t_max, tau, traj, y_end, out)
-        st = tuning.brent_told(st, f, r)
-    t2 = tuning.tune_result(sc, st, status, grid[0], res)
-    if math.isnan(t2):
+    row = np.empty(tuning.TUNER_SIZE)
+    T2 = tuning.tuner_start(row, grid, res)
+    while row[tuning.TUNER_PHASE] != tuning.PHASE_DONE:
+        _drive(T2, tau)
+        run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
+        T2 = _tune_told(row, grid, out, tol_mm, tol_T2, maxiter, res)
+    if math.isnan(res[TUNE_T2]):
         for k in range(N_STATE):
             y_end[k] = np.nan
-    else:
-        _drive(t2, tau)
-        run(mode, y0, p, tau, t_f, settings, h, t_max, traj, y_end, out)
-        res[TUNE_RUNS] += 1
-        for k in range(N_OUT):
-            res[TUNE_RUN_OUT + k] = out[k]
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
@@ -2131,61 +2114,29 @@ def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _ytravel_dopri5(T2, mode, y0, p, t_f, settings, rtol, atol, t_max, tau, traj, y_end, out):
-    """One run with T2 (dyne*cm) on every driven joint: (ytravel (mm), stop reason, steps); OUT_FIELDS in out.
-
-    A run that diverged (REASON_NON_FINITE) or met a mass matrix that is not positive definite
-    (REASON_SINGULAR_MASS) gives ytravel NaN: its last regular state is no answer."""
-    _drive(T2, tau)
-    run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, out)
-    if out[OUT_REASON] == REASON_NON_FINITE or out[OUT_REASON] == REASON_SINGULAR_MASS:
-        return np.nan, out[OUT_REASON], out[OUT_STEPS]
-    return (out[OUT_Y_END_CM] - out[OUT_Y_START_CM]) * 10.0, out[OUT_REASON], out[OUT_STEPS]
-
-
-@njit(cache=True, fastmath=False, error_model='numpy')
 def tune_one_dopri5(mode, y0, p, t_f, settings, rtol, atol, t_max, grid, tol_mm, tol_T2, maxiter, y_end, res):
     """The driven torque T2 (dyne*cm) giving ytravel = 0 from the rest state y0.
 
     Scans grid (T2, increasing) for a sign change of ytravel, then refines by Brent's
     method to |ytravel| <= tol_mm (mm) or a bracket narrower than tol_T2 (dyne*cm), at
-    most maxiter refinement runs: the decisions are beetleleg_gen.solvers.tuning's, the
-    runs this model's. Writes TUNE_FIELDS to res (reasons as STOP_REASONS codes) and the
-    final state of the run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly
-    as run() gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
+    most maxiter refinement runs: the decisions are beetleleg_gen.solvers.tuning's
+    (tuner_told), the runs this model's.
+    Writes TUNE_FIELDS to res (reasons as STOP_REASONS codes) and the final state of the
+    run at T2 to y_end; the trailing OUT_FIELDS are that run's, exactly as run_dopri5()
+    gives them (NaN when there is no T2: no_bracket, jump, maxiter, nan).
     """
     tau = np.zeros((1, N_TORQUE))
     traj = np.empty((0, N_TRAJ))
     out = np.empty(N_OUT)
-    for k in range(N_TUNE):
-        res[k] = np.nan
-    for k in range(N_STATE):
-        y_end[k] = np.nan
-    f, r, steps = _ytravel_dopri5(grid[0], mode, y0, p, t_f, settings, rtol, atol, t_max, tau, traj, y_end, out)
-    sc = tuning.scan_start(grid[0], f, r, steps)
-    k = 1
-    while tuning.scan_goes_on(sc) and k < grid.shape[0]:
-        f, r, steps = _ytravel_dopri5(grid[k], mode, y0, p, t_f, settings, rtol, atol, t_max, tau, traj, y_end, out)
-        sc = tuning.scan_told(sc, grid[k], f, r, steps)
-        k += 1
-    st = tuning.brent_start(sc)
-    status = tuning.BRENT_EVALUATE
-    while tuning.scan_bracketed(sc):
-        st, status = tuning.brent_step(st, tol_mm, tol_T2, maxiter)
-        if status != tuning.BRENT_EVALUATE:
-            break
-        f, r, steps = _ytravel_dopri5(st[tuning.BRENT_B], mode, y0, p, t_f, settings, rtol, atol, t_max, tau, traj, y_end, out)
-        st = tuning.brent_told(st, f, r)
-    t2 = tuning.tune_result(sc, st, status, grid[0], res)
-    if math.isnan(t2):
+    row = np.empty(tuning.TUNER_SIZE)
+    T2 = tuning.tuner_start(row, grid, res)
+    while row[tuning.TUNER_PHASE] != tuning.PHASE_DONE:
+        _drive(T2, tau)
+        run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, out)
+        T2 = _tune_told(row, grid, out, tol_mm, tol_T2, maxiter, res)
+    if math.isnan(res[TUNE_T2]):
         for k in range(N_STATE):
             y_end[k] = np.nan
-    else:
-        _drive(t2, tau)
-        run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, out)
-        res[TUNE_RUNS] += 1
-        for k in range(N_OUT):
-            res[TUNE_RUN_OUT + k] = out[k]
 
 
 @njit(parallel=True, cache=True, fastmath=False, error_model='numpy')

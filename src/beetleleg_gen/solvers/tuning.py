@@ -31,6 +31,17 @@ Examples
 >>> T2 = tune_result(sc, st, status, grid[0], res)
 >>> TUNE_STATUS[int(res[TUNE_STATUS_CODE])], round(T2, 6)
 ('ok', 1234.5)
+
+The same decisions one run at a time (what the generated tuners drive, tune_lanes in lock-step lanes):
+the tuner asks for a T2, is told the run's result, and ends with the run at the tuned T2.
+
+>>> from beetleleg_gen.solvers.layout import N_OUT, TUNE_RUNS
+>>> row, res2 = np.empty(TUNER_SIZE), np.empty(N_TUNE)
+>>> t = tuner_start(row, grid, res2)
+>>> while row[TUNER_PHASE] != PHASE_DONE:
+...     t = tuner_told(row, grid, *f(t), np.zeros(N_OUT), 1e-3, 0.0, 200, res2)
+>>> bool(np.array_equal(res2[:TUNE_RUNS], res[:TUNE_RUNS], equal_nan=True)), int(res2[TUNE_RUNS] - res[TUNE_RUNS])
+(True, 1)
 """
 
 from __future__ import annotations
@@ -42,11 +53,12 @@ from numba import njit
 
 from beetleleg_gen.solvers.layout import (
     TUNE_ITERATIONS, TUNE_JUMP, TUNE_MAXITER, TUNE_NAN, TUNE_NO_BRACKET, TUNE_OK, TUNE_REASON_HI, TUNE_REASON_LO,
-    TUNE_RUNS, TUNE_SCAN_REASON_CHANGES, TUNE_STATUS_CODE, TUNE_T2, TUNE_T2_CLOSEST, TUNE_T2_HI, TUNE_T2_LO,
+    TUNE_RUN_OUT, TUNE_RUNS, TUNE_SCAN_REASON_CHANGES, TUNE_STATUS_CODE, TUNE_T2, TUNE_T2_CLOSEST, TUNE_T2_HI, TUNE_T2_LO,
     TUNE_T2_STOPS_AT_START, TUNE_T2_TOL, TUNE_YTRAVEL_CLOSEST_MM, TUNE_YTRAVEL_HI_MM, TUNE_YTRAVEL_LO_MM)
 
 __all__ = ["scan_start", "scan_goes_on", "scan_told", "scan_bracketed", "brent_start", "brent_step", "brent_told",
-           "tune_result", "BRENT_EVALUATE", "BRENT_B"]
+           "tune_result", "BRENT_EVALUATE", "BRENT_B", "TUNER_SIZE", "TUNER_PHASE", "PHASE_DONE", "tuner_start",
+           "tuner_told"]
 
 #: twice the float64 machine epsilon: the bracket width below which T2 cannot be resolved (relative)
 TWO_EPS = 4.440892098500626e-16
@@ -286,3 +298,108 @@ def tune_result(sc, st, status, t_first, res):
     res[TUNE_ITERATIONS] = iters
     res[TUNE_SCAN_REASON_CHANGES] = sc[SCAN_CHANGES]
     return t2
+
+
+#: the whole tuner of one position as a row of floats (:func:`tuner_start`, :func:`tuner_told`): the scan's
+#: state (SCAN_*), Brent's (BRENT_*, from TUNER_BRENT), the phase, the next grid index and Brent's status
+SCAN_SIZE = SCAN_STOPPED + 1
+BRENT_SIZE = BRENT_F_BEST + 1
+TUNER_BRENT = SCAN_SIZE
+TUNER_PHASE, TUNER_K, TUNER_STATUS = TUNER_BRENT + BRENT_SIZE, TUNER_BRENT + BRENT_SIZE + 1, \
+    TUNER_BRENT + BRENT_SIZE + 2
+TUNER_SIZE = TUNER_STATUS + 1
+#: the phase of a tuner row: the run it asks for is a scan point, a point of Brent's method, or the run at
+#: the tuned T2 (whose OUT_FIELDS the result carries); or it asks for none (done)
+PHASE_SCAN, PHASE_BRENT, PHASE_FINAL, PHASE_DONE = 0.0, 1.0, 2.0, 3.0
+
+
+@njit(cache=False, inline='always')
+def _scan_of(row):
+    """The scan state kept in a tuner row."""
+    return (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8], row[9], row[10], row[11],
+            row[12], row[13], row[14], row[15], row[16], row[17])
+
+
+@njit(cache=False, inline='always')
+def _brent_of(row):
+    """Brent's state kept in a tuner row."""
+    b = TUNER_BRENT
+    return (row[b], row[b + 1], row[b + 2], row[b + 3], row[b + 4], row[b + 5], row[b + 6], row[b + 7],
+            row[b + 8], row[b + 9], row[b + 10], row[b + 11], row[b + 12], row[b + 13])
+
+
+@njit(cache=False, inline='always')
+def _keep_scan(row, sc):
+    """The scan state into its place in a tuner row."""
+    (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8], row[9], row[10], row[11], row[12],
+     row[13], row[14], row[15], row[16], row[17]) = sc
+
+
+@njit(cache=False, inline='always')
+def _keep_brent(row, st):
+    """Brent's state into its place in a tuner row."""
+    b = TUNER_BRENT
+    (row[b], row[b + 1], row[b + 2], row[b + 3], row[b + 4], row[b + 5], row[b + 6], row[b + 7], row[b + 8],
+     row[b + 9], row[b + 10], row[b + 11], row[b + 12], row[b + 13]) = st
+
+
+@njit(cache=False)
+def _refine(row, tol_mm, tol_T2, maxiter, t_first, res):
+    """After the scan or a point of Brent's method: Brent's next point (dyne*cm), or, when the tuning is
+    over (TUNE_OWN_FIELDS written to ``res``), the tuned T2 to run once more (phase PHASE_FINAL) --
+    or NaN and phase PHASE_DONE when there is none."""
+    sc = _scan_of(row)
+    st = _brent_of(row)
+    status = row[TUNER_STATUS]
+    if scan_bracketed(sc):
+        st, status = brent_step(st, tol_mm, tol_T2, maxiter)
+        _keep_brent(row, st)
+        row[TUNER_STATUS] = status
+        if status == BRENT_EVALUATE:
+            row[TUNER_PHASE] = PHASE_BRENT
+            return st[BRENT_B]
+    t2 = tune_result(sc, st, status, t_first, res)
+    row[TUNER_PHASE] = PHASE_DONE if math.isnan(t2) else PHASE_FINAL
+    return t2
+
+
+@njit(cache=False, inline='always')
+def tuner_start(row, grid, res):
+    """A position's tuning begins: ``res`` (TUNE_FIELDS) all NaN, the T2 of its first run returned (dyne*cm)."""
+    for k in range(res.shape[0]):
+        res[k] = np.nan
+    row[TUNER_PHASE] = PHASE_SCAN
+    row[TUNER_K] = 0.0
+    row[TUNER_STATUS] = BRENT_EVALUATE
+    return grid[0]
+
+
+@njit(cache=False)
+def tuner_told(row, grid, f, r, steps, out, tol_mm, tol_T2, maxiter, res):
+    """The run the tuner asked for gave ytravel ``f`` (mm), stop reason ``r`` and ``steps``, its OUT_FIELDS
+    ``out``: the T2 of the next run (dyne*cm); or the position is done -- ``row[TUNER_PHASE]`` is
+    PHASE_DONE, ``res`` complete, NaN returned.
+
+    The decisions of the loop scan -> Brent -> the run at the tuned T2, one run at a time, so that a
+    driver can run them where it likes (one position after another, or positions in lock-step lanes);
+    every driver gives the same results, bit for bit. (A driver loops on the phase, not on a NaN T2.)
+    """
+    phase = row[TUNER_PHASE]
+    if phase == PHASE_FINAL:
+        row[TUNER_PHASE] = PHASE_DONE
+        res[TUNE_RUNS] += 1
+        for k in range(out.shape[0]):
+            res[TUNE_RUN_OUT + k] = out[k]
+        return np.nan
+    if phase == PHASE_BRENT:
+        _keep_brent(row, brent_told(_brent_of(row), f, r))
+        return _refine(row, tol_mm, tol_T2, maxiter, grid[0], res)
+    k = int(row[TUNER_K])
+    sc = scan_start(grid[0], f, r, steps) if k == 0 else scan_told(_scan_of(row), grid[k], f, r, steps)
+    _keep_scan(row, sc)
+    k += 1
+    row[TUNER_K] = k
+    if scan_goes_on(sc) and k < grid.shape[0]:
+        return grid[k]
+    _keep_brent(row, brent_start(sc))
+    return _refine(row, tol_mm, tol_T2, maxiter, grid[0], res)
