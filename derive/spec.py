@@ -128,7 +128,7 @@ GENERATED_MODULE_NAMES = frozenset({
     "joint_positions", "initial_angles", "initial_states", "constraints", "_constraints", "_record", "muscle_states",
     "run_dopri5", "run_batch_dopri5", "tune_dopri5", "tune_one_dopri5", "_dp_step",
     "_dp_step_call", "_dp_fault", "_dp_initial_step", "_dense_coeffs", "_dense_at", "_dense_state", "_dense_locate",
-    "_transition", "run_batch_lanes", "ssin", "scos", "ssincos", "vsin", "vcos", "vsincos",
+    "_transition", "run_batch_lanes", "tune_lanes", "ssin", "scos", "ssincos", "vsin", "vcos", "vsincos",
 })
 _MODE_KERNEL = re.compile(r"_?(eval|step|deriv|locate|ytravel|rk4_step|rhs|run|run_batch|tune|tune_one)_[a-z]+(_call)?")
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 c828f819ca52aad7e923a8801e272e86ffe2e1a9ea16d649b7ae152632aa1b53 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 4bed19f65263df852bd5d7d98f2b595d918b6a59e655147821aede43b7c39cac (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = 'c828f819ca52aad7e923a8801e272e86ffe2e1a9ea16d649b7ae152632aa1b53'
+INPUTS_SHA256 = '4bed19f65263df852bd5d7d98f2b595d918b6a59e655147821aede43b7c39cac'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
@@ -2526,4 +2526,113 @@ def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs,
     for b in prange(nb):
         cases = np.arange(b, n, nb)
         vsteps[b] = _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0s, ps, taus, t_fs, L, nmax, grid, tol_mm, tol_T2, maxiter, tuners,
+                     y_ends, outs, results):
+    """Lane l takes its next run: position i's at T2 (dyne*cm) when its tuner (tuners[i]) asks for one,
+    else the first run of position pos, the next one not yet started; a run that stops at its start is
+    told to the tuner at once (as tune_one would). With no position left the lane idles (case -1).
+    The lane's case is the position: its runs' results go to y_ends[i], outs[i]. Returns the new pos."""
+    while True:
+        if i < 0 or tuners[i, tuning.TUNER_PHASE] == tuning.PHASE_DONE:
+            if i >= 0 and math.isnan(results[i, TUNE_T2]):
+                for k in range(N_STATE):
+                    y_ends[i, k] = np.nan
+            if pos >= y0s.shape[0]:
+                B[624 + l] = -1.0
+                return pos
+            i = pos
+            pos += 1
+            T2 = tuning.tuner_start(tuners[i], grid, results[i])
+        _drive(T2, taus[i])
+        ids[l] = i
+        _lanes_fill(mode, B, l, ids[l:l + 1], 0, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+        if B[624 + l] >= 0.0:
+            return pos
+        T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, results[i])
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results,
+                      width):
+    """The tuning of the positions rows (row indices) on `width` <= LANE_WIDTH lanes in lock-step: a lane
+    runs one position's runs one after another, as its tuner asks for them, then the next position's.
+    The block works on its own copies of its rows (the runs' torque tables and OUT_FIELDS, the tuners'
+    states with them) and writes TUNE_FIELDS and the final states to results[rows], y_ends[rows].
+    Returns the vector steps taken."""
+    L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
+    event_mode = int(settings[S_EVENT_MODE])
+    nmax = int(math.ceil(t_max / h))
+    n = rows.shape[0]
+    y0b, pb, tfb = y0s[rows], ps[rows], t_fs[rows]
+    taus = np.zeros((n, 1, N_TORQUE))
+    outs = np.empty((n, N_OUT))
+    tuners = np.empty((n, tuning.TUNER_SIZE))
+    yb = np.empty((n, N_STATE))
+    rb = np.empty((n, N_TUNE))
+    B = np.zeros(LANE_ROWS * LANE_WIDTH)
+    for j in range(7):
+        for l in range(LANE_WIDTH):
+            B[(LANE_ROW_P + j) * LANE_WIDTH + l] = 1.0     # idle lanes: finite arithmetic
+    ids = np.empty(LANE_WIDTH, dtype=np.int64)
+    pos = int(0)            # an int64, not a constant: numba would compile _tune_lanes_next for Literal[int](0) too
+    active = 0
+    for l in range(LANE_WIDTH):
+        B[LANE_ROW_CASE * LANE_WIDTH + l] = -1.0
+        if l < width:
+            pos = _tune_lanes_next(mode, B, l, int(-1), 0.0, ids, pos, y0b, pb, taus, tfb, L, nmax, grid, tol_mm,
+                                   tol_T2, maxiter, tuners, yb, outs, rb)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] >= 0.0:
+                active += 1
+    vsteps = 0
+    while active > 0:
+        vsteps += 1
+        _lanes_step(mode, B, h)
+        _lanes_check(B, L, nmax, LANE_WIDTH)
+        for l in range(LANE_WIDTH):
+            if B[LANE_ROW_FIRED * LANE_WIDTH + l] == 0.0:
+                continue
+            i = int(B[LANE_ROW_CASE * LANE_WIDTH + l])
+            _lanes_finish(mode, B, l, L, event_mode, h, taus, yb, outs)
+            T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, rb[i])
+            pos = _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0b, pb, taus, tfb, L, nmax, grid, tol_mm, tol_T2,
+                                   maxiter, tuners, yb, outs, rb)
+            if B[LANE_ROW_CASE * LANE_WIDTH + l] < 0.0:
+                active -= 1
+                continue
+            _lanes_copy_lane(B, l)
+        _lanes_copy(B, LANE_ROW_Y, LANE_ROW_U, N_STATE)
+        _lanes_copy(B, LANE_ROW_K1, LANE_ROW_K, N_STATE)
+        _lanes_copy(B, LANE_ROW_XC, LANE_ROW_X, N_AUX)
+        _lanes_copy(B, LANE_ROW_G, LANE_ROW_GN, N_CON)
+        for l in range(LANE_WIDTH):
+            B[LANE_ROW_STEP * LANE_WIDTH + l] += 1.0
+    for j in range(n):
+        for k in range(N_STATE):
+            y_ends[rows[j], k] = yb[j, k]
+        for k in range(N_TUNE):
+            results[rows[j], k] = rb[j, k]
+    return vsteps
+
+
+@njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
+def tune_lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results, width, blocks,
+               vsteps):
+    """tune in lock-step lanes: bit for bit tune's results (every run is run()'s, every decision
+    tune_one's: beetleleg_gen.solvers.tuning.tuner_told), for any width, blocks and thread count.
+
+    Positions are dealt round-robin to `blocks` blocks (prange splits the blocks among threads); in a
+    block each of `width` <= LANE_WIDTH lanes tunes one position at a time, its runs taken in turn as
+    run_batch_lanes takes cases. Arguments as tune's, then width, blocks and vsteps (length >= blocks:
+    the vector steps of each block).
+    """
+    n = y0s.shape[0]
+    nb = max(1, min(n, blocks))
+    w = max(1, min(width, LANE_WIDTH))
+    for b in prange(nb):
+        rows = np.arange(b, n, nb)
+        vsteps[b] = _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
+                                      y_ends, results, w)
 

@@ -58,7 +58,8 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from beetleleg_gen.batch import batch_runner, broadcast_cases, initial_states, reason_labels, threads_of, timed_chunks
+from beetleleg_gen.batch import (
+    LANES_MIN_CASES, batch_runner, broadcast_cases, initial_states, reason_labels, threads_of, timed_chunks)
 from beetleleg_gen.convergence import ERROR_FIELDS, MAX_HALVINGS, MAX_STEPS, error_estimate, warn_not_converged
 from beetleleg_gen.errors import InputError
 from beetleleg_gen.kernels import Model, check_finite, require, resolve_model
@@ -361,6 +362,10 @@ def _tune_at(m: Model, rs, s: TuneSettings, y0, ps, t_fs, h_s: float, progress):
     res = m.interface.tune_buffer(n)
     y_ends = np.full((n, m.module.N_STATE), np.nan)
     kernel = m.kernel(rs.kernel_name("tune"))
+    if not rs.adaptive and hasattr(m.module, "tune_lanes") and not rs.continued and n >= LANES_MIN_CASES:
+        # a lane kernel (CodegenConfig.lane_width > 0) and enough positions to fill its lanes: the same
+        # results as tune, bit for bit (every run run()'s, every decision solvers.tuning's)
+        kernel = _lanes_tuner(m.kernel("tune_lanes"), m.module.LANE_WIDTH)
     grid = s.grid()
     old_chunk = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(1)  # positions differ in cost: hand them out one by one
@@ -373,6 +378,16 @@ def _tune_at(m: Model, rs, s: TuneSettings, y0, ps, t_fs, h_s: float, progress):
     finally:
         numba.set_parallel_chunksize(old_chunk)
     return res, y_ends
+
+
+def _lanes_tuner(lanes, width: int):
+    """tune_lanes called as tune: all ``width`` lanes, two blocks of lanes per thread (fewer for a chunk
+    too small to fill them: a block needs ``width`` positions)."""
+    def kernel(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
+        blocks = max(1, min(2 * numba.get_num_threads(), len(y0s) // width))
+        lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results, width, blocks,
+              np.zeros(blocks, dtype=np.int64))
+    return kernel
 
 
 def _runs_at(m: Model, rs, y0, ps, t_fs, T2, h_s: float, t_max_s: float) -> dict:

@@ -19,8 +19,8 @@ __all__ = ["warm", "main"]
 
 
 def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
-    """Compile (or load) the single-run, batch and tuning kernels of ``models`` (RK4 and dopri5), and their
-    kinematics.
+    """Compile (or load) the single-run, batch and tuning kernels of ``models`` (RK4 and dopri5; the lane
+    kernels of a model that has them), and their kinematics.
 
     Returns
     -------
@@ -43,6 +43,8 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
             simulate(name, 6.0, 8.0, 0.0, frictionless=True)
         warm_up([name])
         warm_up([name], "dopri5")
+        if hasattr(m.module, "run_batch_lanes") and m.driven:
+            _warm_lanes(name)
         m.kernel("energy")(m.initial_state(6.0, 8.0), m.params())
         m.interface.torques_of(m.drive(1400.0 if m.driven else None).table, 0.0)
         for kinematics in ("body_position", "joint_positions"):       # body_velocity: in simulate
@@ -59,6 +61,20 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
         if verbose:
             print(f"warm: hind-middle-loop kernels ready in {took['hind-middle-loop']:.1f} s", flush=True)
     return took
+
+
+def _warm_lanes(name: str) -> None:
+    """The lane kernels (run_batch_lanes, tune_lanes): what batches and tunes of LANES_MIN_CASES or more
+    cases or positions take (not sweep.warm_up: a sweep of a few cases of a spec's model would compile
+    them for nothing)."""
+    import numpy as np
+
+    from beetleleg_gen.batch import LANES_MIN_CASES, run_batch
+    from beetleleg_gen.tune import TuneSettings, tune
+
+    x = np.full(LANES_MIN_CASES, 6.0)
+    run_batch(name, x, 8.0, 1400.0)
+    tune(name, x, 8.0, settings=TuneSettings(T2_lo=1000.0, T2_hi=2000.0, T2_step=500.0))
 
 
 def main(argv=None) -> int:
