@@ -75,6 +75,14 @@ def test_batch_results_do_not_depend_on_the_thread_count(report):
             assert r["batch_bit_identical"], name
 
 
+def test_the_lane_tuner_gives_tunes_results_on_every_model(report):
+    for name, r in report["models"].items():
+        tu = r["tuning"]
+        assert tu["bit_identical"], name
+        assert tu["positions"] > 0 and tu["runs"] > tu["positions"], name
+        assert set(tu["runs_per_s"]) == {f"{k}_{t}thread" for k in ("tune", "tune_lanes") for t in tu["threads"]}
+
+
 def test_c_part_present_or_skipped_cleanly(report):
     if HAVE_GCC and report["c_build"]["available"]:
         for r in report["models"].values():

@@ -170,6 +170,31 @@ def lanes_call(lanes: KernelCall, stops, n_out_: int, cases, h_s: float, t_max: 
     return go, y_ends, outs, vsteps
 
 
+def tune_calls(model, mode: str, y0s, ps, t_fs, h_s: float, t_max: float, tune_settings):
+    """The tuner kernels on positions (rest states ``y0s``, parameters ``ps``, friction torques ``t_fs``):
+    ``(scalar, lanes, runs)`` -- ``scalar()`` and ``lanes()`` each return ``(go, results, y_ends)``, ``go()``
+    filling its own TUNE_FIELDS rows and final states by ``tune`` or by ``tune_lanes`` as
+    :func:`beetleleg_gen.tune.tune` calls it (its blocks per thread); ``runs(results)`` is the runs they
+    took. None when the module has no lane tuner."""
+    from beetleleg_gen.tune import _lanes_tuner
+
+    mod = model.module
+    if not hasattr(mod, "tune_lanes"):
+        return None
+    s = tune_settings
+    args = (model.interface.mode_code(mode), np.ascontiguousarray(y0s), np.ascontiguousarray(ps),
+            np.ascontiguousarray(t_fs), mod.DEFAULT_SETTINGS.copy(), h_s, t_max, s.grid(), float(s.tol_mm),
+            float(s.tol_T2), int(s.maxiter))
+    n = len(y0s)
+
+    def call(kernel):
+        res, ye = np.empty((n, mod.N_TUNE)), np.empty((n, mod.N_STATE))
+        return (lambda: kernel(*args, ye, res)), res, ye
+
+    return (lambda: call(mod.tune), lambda: call(_lanes_tuner(mod.tune_lanes, mod.LANE_WIDTH)),
+            lambda res: int(np.nansum(res[:, mod.TUNE_RUNS])))
+
+
 def lane_stage_compiled(model, mode: str):
     """The lane kernel's stage loop of run mode ``mode`` compiled afresh (not from numba's cache, whose
     code numba will not show), called once: a dispatcher to inspect, or None without a lane kernel."""

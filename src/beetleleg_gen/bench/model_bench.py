@@ -84,6 +84,7 @@ class ModelBench:
         self._time_compiled()
         self._check_batch_bit_identical()
         self._check_lanes()
+        self._tuning()
         self._user_contenders()
         summarise(self.res, self.timings, self.work)
         return self.res
@@ -272,6 +273,18 @@ class ModelBench:
             self._add("sweep", key, go, len(sweep_c), int(r.steps.sum()),
                       {"set": "sweep", "base": "c_sweep_h0.1", "h_ms": h_def, "accurate": g["accurate"],
                        "gate": {"sweep": g}, "threads": 1, "how": how + ", 1 thread"})
+
+    def _tuning(self) -> None:
+        """The torque tuner, one position after another (tune) and in lanes (tune_lanes), on the sweep set's
+        positions at the chosen step (:mod:`~beetleleg_gen.bench.tuning`)."""
+        from beetleleg_gen.bench.tuning import tuning_bench
+
+        if self.hn is None or not self.model.driven:
+            return
+        log(f"bench: {self.bm.name}: the tuner, scalar and in lanes")
+        r = tuning_bench(self.model, self.bm.mode, self.sweep_c, self.hn, self.th, self.s.repeats, self.s.min_time)
+        if r:
+            self.res["tuning"] = r
 
     def _check_lanes(self) -> None:
         """The lane kernel bit for bit equal to one call per case (on 1 and all threads, on shuffled cases),

@@ -169,6 +169,13 @@ def _model_extra_lines(r: dict) -> list[str]:
                      f"bit-identical to run: {r.get('lanes_bit_identical')}; stage loop compiled to "
                      f"<{code.get('ir_vector_widths')} x double> ({code.get('packed_pd_zmm')} zmm, "
                      f"{code.get('packed_pd_ymm')} ymm packed-double instructions)")
+    if r.get("tuning"):
+        tu = r["tuning"]
+        per = "; ".join(f"{t} thread{'s' if t > 1 else ''}: tune {tu['runs_per_s'][f'tune_{t}thread']:.3g}, tune_lanes "
+                        f"{tu['runs_per_s'][f'tune_lanes_{t}thread']:.3g} runs/s ({tu[f'lanes_vs_tune_{t}thread']:.2f}x)"
+                        for t in tu["threads"])
+        extra.append(f"the tuner on the sweep set's {tu['positions']} positions ({tu['runs']} runs, h = {tu['h_ms']:g} "
+                     f"ms, default TuneSettings): {per}; bit-identical: {tu['bit_identical']}")
     if r.get("dopri5_rtol") is not None:
         h_rk4 = fmt((r.get("h_ms") or {}).get("numba"), "g")
         extra.append(f"dopri5 at rtol {r['dopri5_rtol']:.0e} (atol {get_field(con, 'dopri5', 'atol'):.0e}; its loosest "
