@@ -56,6 +56,8 @@ MODEL_TEMPLATE = "model.py.jinja"
 TRIG_FUNCTIONS = {"libm": ("math.sin", "math.cos"), "poly": ("ssin", "scos", "ssincos")}
 #: the lane kernel's right-hand sides call the same functions inlined into numba's IR (vectorisable)
 _LANE_TRIG = {"ssincos": "vsincos", "ssin": "vsin", "scos": "vcos"}
+#: CodegenConfig.lane_fuse unless given: the lane kernel's RK4 step fused for models of up to this many joints
+LANE_FUSE_MAX_JOINTS = 2
 #: CodegenConfig.lane_width with trig="poly" unless given: 8 float64 = one AVX-512 register, two AVX2 ones
 DEFAULT_LANE_WIDTH = 8
 INIT_TEMPLATE = "init.py.jinja"
@@ -100,6 +102,15 @@ class CodegenConfig:
         AVX2 ones), every case's result bit for bit run()'s (``derive/templates/solver/lanes.jinja``).
         None (the default): 8 with ``trig="poly"``, 0 with ``"libm"``. A model with muscles gets no
         lane kernel (not yet written for them): its batches run the scalar kernel.
+    lane_fuse : bool or None
+        How the lane kernel takes an RK4 step: True, all four stages of a lane in one loop over the
+        lanes (``_lanes_rk4_<mode>``: the lane's state in registers throughout; four inlined copies
+        of the right-hand side per run mode); False, one loop over the lanes per stage
+        (``_lanes_stage_<mode>``: one copy, the stages' points and sums through the lane buffer).
+        Same bits either way. None (the default): fused for a model of up to LANE_FUSE_MAX_JOINTS
+        joints -- measured on the sweep set at h = 0.1 ms, one thread: two-link 1.18x faster for
+        +2.8 s of the lane kernel's cold compile (18 -> 21 s), three-link 1.15x for +20 s (26 -> 47 s:
+        numba types every inlined copy of its larger right-hand sides).
     mass_pivot_rtol : float
         The mass matrix a right-hand side solves counts as positive definite when each pivot of
         its elimination exceeds this times its diagonal entry (rounding leaves about 1e-15 of it);
@@ -120,6 +131,7 @@ class CodegenConfig:
     mass_pivot_rtol: float = 1e-12
     trig: str = "poly"
     lane_width: int | None = None
+    lane_fuse: bool | None = None
     hybrid_max_zero_phases: int = 16
     hybrid_max_transitions: int = 100_000
 
@@ -131,6 +143,10 @@ class CodegenConfig:
         if self.lane_width < 0 or (self.lane_width and self.trig != "poly"):
             raise ValueError("CodegenConfig.lane_width > 0 needs trig='poly' (libm's sin and cos never "
                              f"vectorise); got lane_width={self.lane_width!r}, trig={self.trig!r}")
+
+    def fuses_lanes(self, n_joints: int) -> bool:
+        """Whether the lane kernel of a model of ``n_joints`` joints takes its RK4 steps fused (``lane_fuse``)."""
+        return n_joints <= LANE_FUSE_MAX_JOINTS if self.lane_fuse is None else bool(self.lane_fuse)
 
 
 @dataclass

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 f586773291fd0dd65bdf2b964387e16bcb407c01d17dbeab80a10b87308d513d (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 91d2676c45a112a3253b6302c77a1d708137267b52c41bfd3d579ef3f9f39b18 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = 'f586773291fd0dd65bdf2b964387e16bcb407c01d17dbeab80a10b87308d513d'
+INPUTS_SHA256 = '91d2676c45a112a3253b6302c77a1d708137267b52c41bfd3d579ef3f9f39b18'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
@@ -2161,9 +2161,10 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
 #: lanes of one block: cases in lock-step, the loops over them vectorised (CodegenConfig.lane_width)
 LANE_WIDTH = 8
 #: rows of a block's lane buffer (one float64 row of LANE_WIDTH per quantity), and where each starts:
-#: state, its slope, a stage's slope, the RK4 sum, a stage's point, its aux, the state's aux, the
-#: state's and the new state's constraints, parameters, torques, t_f, steps taken, case (-1 idle), fired,
-#: the least vertical ground force on the foot so far (dyne) and the greatest |F_x|/F_y (run()'s tracking)
+#: state, its slope, the new state's (or a stage's) slope, the RK4 sum, the new state (or a stage's point), its
+#: aux, the state's aux, the state's and the new state's constraints, parameters, torques, t_f, steps
+#: taken, case (-1 idle), fired, the least vertical ground force on the foot so far (dyne) and the
+#: greatest |F_x|/F_y (run()'s tracking)
 LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_ACC, LANE_ROW_U = 0, 6, 12, 18, 24
 LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 30, 36, 42, 54
 LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 66, 73, 76, 77

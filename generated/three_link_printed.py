@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 4bed19f65263df852bd5d7d98f2b595d918b6a59e655147821aede43b7c39cac (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 406daf73bed1b089ce9bb001d3520e27e95a1cb50a18816af42d20774a5d26d9 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '4bed19f65263df852bd5d7d98f2b595d918b6a59e655147821aede43b7c39cac'
+INPUTS_SHA256 = '406daf73bed1b089ce9bb001d3520e27e95a1cb50a18816af42d20774a5d26d9'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
@@ -2162,9 +2162,10 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
 #: lanes of one block: cases in lock-step, the loops over them vectorised (CodegenConfig.lane_width)
 LANE_WIDTH = 8
 #: rows of a block's lane buffer (one float64 row of LANE_WIDTH per quantity), and where each starts:
-#: state, its slope, a stage's slope, the RK4 sum, a stage's point, its aux, the state's aux, the
-#: state's and the new state's constraints, parameters, torques, t_f, steps taken, case (-1 idle), fired,
-#: the least vertical ground force on the foot so far (dyne) and the greatest |F_x|/F_y (run()'s tracking)
+#: state, its slope, the new state's (or a stage's) slope, the RK4 sum, the new state (or a stage's point), its
+#: aux, the state's aux, the state's and the new state's constraints, parameters, torques, t_f, steps
+#: taken, case (-1 idle), fired, the least vertical ground force on the foot so far (dyne) and the
+#: greatest |F_x|/F_y (run()'s tracking)
 LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_ACC, LANE_ROW_U = 0, 6, 12, 18, 24
 LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 30, 36, 42, 54
 LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 66, 73, 76, 77

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 b5acab70dfdeb44b15d30bf93f29e72fbcd35598c4093d983f65ebf475fbab0b (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 c1ac8d4c8a8ba6f6e6f245320489355cd402800592dd5fb5ada7540a0a68a277 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'b5acab70dfdeb44b15d30bf93f29e72fbcd35598c4093d983f65ebf475fbab0b'
+INPUTS_SHA256 = 'c1ac8d4c8a8ba6f6e6f245320489355cd402800592dd5fb5ada7540a0a68a277'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
@@ -1416,14 +1416,15 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
 #: lanes of one block: cases in lock-step, the loops over them vectorised (CodegenConfig.lane_width)
 LANE_WIDTH = 8
 #: rows of a block's lane buffer (one float64 row of LANE_WIDTH per quantity), and where each starts:
-#: state, its slope, a stage's slope, the RK4 sum, a stage's point, its aux, the state's aux, the
-#: state's and the new state's constraints, parameters, torques, t_f, steps taken, case (-1 idle), fired,
-#: the least vertical ground force on the foot so far (dyne) and the greatest |F_x|/F_y (run()'s tracking)
-LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_ACC, LANE_ROW_U = 0, 4, 8, 12, 16
-LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 20, 26, 32, 40
-LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 48, 53, 55, 56
-LANE_ROW_CASE, LANE_ROW_FIRED, LANE_ROW_FMIN, LANE_ROW_RMAX = 57, 58, 59, 60
-LANE_ROWS = 61
+#: state, its slope, the new state's (or a stage's) slope, the new state (or a stage's point), its
+#: aux, the state's aux, the state's and the new state's constraints, parameters, torques, t_f, steps
+#: taken, case (-1 idle), fired, the least vertical ground force on the foot so far (dyne) and the
+#: greatest |F_x|/F_y (run()'s tracking)
+LANE_ROW_Y, LANE_ROW_K1, LANE_ROW_K, LANE_ROW_U = 0, 4, 8, 12
+LANE_ROW_X, LANE_ROW_XC, LANE_ROW_G, LANE_ROW_GN = 16, 22, 28, 36
+LANE_ROW_P, LANE_ROW_T, LANE_ROW_TF, LANE_ROW_STEP = 44, 49, 51, 52
+LANE_ROW_CASE, LANE_ROW_FIRED, LANE_ROW_FMIN, LANE_ROW_RMAX = 53, 54, 55, 56
+LANE_ROWS = 57
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -1435,53 +1436,68 @@ def _lanes_copy(B, dst, src, rows):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _lanes_stage_free(B, c, w):
-    """One RK4 stage of every lane, run mode free: the point u = y + c k (k: LANE_ROW_K), its slope
-    to LANE_ROW_K, u to LANE_ROW_U, its aux to LANE_ROW_X, and the sum acc += w k -- _advance's
-    arithmetic, lane by lane (the loop over the lanes is what LLVM vectorises)."""
+def _lanes_rk4_free(B, h):
+    """One RK4 step of every lane, run mode free, in one loop over the lanes (the loop LLVM vectorises):
+    _advance's arithmetic lane by lane -- the stages at y + h/2 k1, y + h/2 k2, y + h k3, the end point
+    y + h/6 (k1 + 2 k2 + 2 k3 + k4) and its slope, the lane's state in registers all along; the new
+    state, its slope and aux to LANE_ROW_U, LANE_ROW_K, LANE_ROW_X. (Four inlined right-hand sides: a
+    loop per stage, through the lane buffer, took 1.2x the time, two-link: CodegenConfig.lane_fuse.)"""
+    h2 = 0.5 * h
+    h6 = h / 6.0
     for l in range(LANE_WIDTH):
-        u0 = B[0 + l] + c * B[64 + l]
-        u1 = B[8 + l] + c * B[72 + l]
-        u2 = B[16 + l] + c * B[80 + l]
-        u3 = B[24 + l] + c * B[88 + l]
-        k, x = _lanes_deriv_free(u0, u1, u2, u3, (B[384 + l], B[392 + l], B[400 + l], B[408 + l], B[416 + l]), (B[424 + l], B[432 + l]))
-        B[128 + l] = u0
+        s0 = B[0 + l]
+        s1 = B[8 + l]
+        s2 = B[16 + l]
+        s3 = B[24 + l]
+        P = (B[352 + l], B[360 + l], B[368 + l], B[376 + l], B[384 + l])
+        T = (B[392 + l], B[400 + l])
+        k = (B[32 + l], B[40 + l], B[48 + l], B[56 + l])
+        a0 = k[0]
+        a1 = k[1]
+        a2 = k[2]
+        a3 = k[3]
+        k, x = _lanes_deriv_free(s0 + h2 * k[0], s1 + h2 * k[1], s2 + h2 * k[2], s3 + h2 * k[3], P, T)
+        a0 = a0 + 2.0 * k[0]
+        a1 = a1 + 2.0 * k[1]
+        a2 = a2 + 2.0 * k[2]
+        a3 = a3 + 2.0 * k[3]
+        k, x = _lanes_deriv_free(s0 + h2 * k[0], s1 + h2 * k[1], s2 + h2 * k[2], s3 + h2 * k[3], P, T)
+        a0 = a0 + 2.0 * k[0]
+        a1 = a1 + 2.0 * k[1]
+        a2 = a2 + 2.0 * k[2]
+        a3 = a3 + 2.0 * k[3]
+        k, x = _lanes_deriv_free(s0 + h * k[0], s1 + h * k[1], s2 + h * k[2], s3 + h * k[3], P, T)
+        a0 = a0 + k[0]
+        a1 = a1 + k[1]
+        a2 = a2 + k[2]
+        a3 = a3 + k[3]
+        u0 = s0 + h6 * a0
+        u1 = s1 + h6 * a1
+        u2 = s2 + h6 * a2
+        u3 = s3 + h6 * a3
+        k, x = _lanes_deriv_free(u0, u1, u2, u3, P, T)
+        B[96 + l] = u0
         B[64 + l] = k[0]
-        B[96 + l] = B[96 + l] + w * k[0]
-        B[136 + l] = u1
+        B[104 + l] = u1
         B[72 + l] = k[1]
-        B[104 + l] = B[104 + l] + w * k[1]
-        B[144 + l] = u2
+        B[112 + l] = u2
         B[80 + l] = k[2]
-        B[112 + l] = B[112 + l] + w * k[2]
-        B[152 + l] = u3
+        B[120 + l] = u3
         B[88 + l] = k[3]
-        B[120 + l] = B[120 + l] + w * k[3]
-        B[160 + l] = x[0]
-        B[168 + l] = x[1]
-        B[176 + l] = x[2]
-        B[184 + l] = x[3]
-        B[192 + l] = x[4]
-        B[200 + l] = x[5]
+        B[128 + l] = x[0]
+        B[136 + l] = x[1]
+        B[144 + l] = x[2]
+        B[152 + l] = x[3]
+        B[160 + l] = x[4]
+        B[168 + l] = x[5]
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
 def _lanes_step(mode, B, h):
     """One RK4 step of every lane, as _advance: the new state, its slope and aux in LANE_ROW_U,
-    LANE_ROW_K, LANE_ROW_X."""
-    _lanes_copy(B, LANE_ROW_K, LANE_ROW_K1, N_STATE)
-    _lanes_copy(B, LANE_ROW_ACC, LANE_ROW_K1, N_STATE)
-    h6 = h / 6.0
-    for stage in range(4):
-        if stage < 3:
-            c = (1.0 if stage == 2 else 0.5) * h
-            w = 1.0 if stage == 2 else 2.0
-        else:
-            _lanes_copy(B, LANE_ROW_K, LANE_ROW_ACC, N_STATE)
-            c = h6
-            w = 0.0
-        if True:
-            _lanes_stage_free(B, c, w)
+    LANE_ROW_K, LANE_ROW_X (_lanes_rk4_<mode>)."""
+    if True:
+        _lanes_rk4_free(B, h)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -1492,25 +1508,25 @@ def _lanes_check(B, L, nmax, lanes):
     _foot_track does (by selects). (`lanes` is LANE_WIDTH, passed at run time: a constant trip count
     lets LLVM unroll this small loop fully before it could vectorise it.)"""
     for l in range(lanes):
-        gn = _constraints((B[128 + l], B[136 + l], B[144 + l], B[152 + l]), (B[160 + l], B[168 + l], B[176 + l], B[184 + l], B[192 + l], B[200 + l]), L, B[440 + l])
-        B[320 + l] = gn[0]
-        B[328 + l] = gn[1]
-        B[336 + l] = gn[2]
-        B[344 + l] = gn[3]
-        B[352 + l] = gn[4]
-        B[360 + l] = gn[5]
-        B[368 + l] = gn[6]
-        B[376 + l] = gn[7]
+        gn = _constraints((B[96 + l], B[104 + l], B[112 + l], B[120 + l]), (B[128 + l], B[136 + l], B[144 + l], B[152 + l], B[160 + l], B[168 + l]), L, B[408 + l])
+        B[288 + l] = gn[0]
+        B[296 + l] = gn[1]
+        B[304 + l] = gn[2]
+        B[312 + l] = gn[3]
+        B[320 + l] = gn[4]
+        B[328 + l] = gn[5]
+        B[336 + l] = gn[6]
+        B[344 + l] = gn[7]
         inside = (gn[0] > 0.0) & (gn[1] > 0.0) & (gn[2] > 0.0) & (gn[3] > 0.0) & (gn[4] > 0.0) & (gn[5] > 0.0) & (gn[6] > 0.0) & (gn[7] > 0.0)
-        fy = B[200 + l]
-        r = abs(B[192 + l]) / fy
-        fmin = B[472 + l]
-        rmax = B[480 + l]
-        B[472 + l] = fy if inside & (fy < fmin) else fmin
-        B[480 + l] = r if inside & (fy > 0.0) & (not r <= rmax) else rmax
-        ok = inside & (B[448 + l] + 1.0 < nmax)
+        fy = B[168 + l]
+        r = abs(B[160 + l]) / fy
+        fmin = B[440 + l]
+        rmax = B[448 + l]
+        B[440 + l] = fy if inside & (fy < fmin) else fmin
+        B[448 + l] = r if inside & (fy > 0.0) & (not r <= rmax) else rmax
+        ok = inside & (B[416 + l] + 1.0 < nmax)
         fired = 0.0 if ok else 1.0
-        B[464 + l] = fired if B[456 + l] >= 0.0 else 0.0
+        B[432 + l] = fired if B[424 + l] >= 0.0 else 0.0
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -1568,34 +1584,34 @@ def _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, ou
         B[48 + l] = k1[2]
         B[24 + l] = s[3]
         B[56 + l] = k1[3]
-        B[208 + l] = x[0]
-        B[216 + l] = x[1]
-        B[224 + l] = x[2]
-        B[232 + l] = x[3]
-        B[240 + l] = x[4]
-        B[248 + l] = x[5]
-        B[256 + l] = g[0]
-        B[264 + l] = g[1]
-        B[272 + l] = g[2]
-        B[280 + l] = g[3]
-        B[288 + l] = g[4]
-        B[296 + l] = g[5]
-        B[304 + l] = g[6]
-        B[312 + l] = g[7]
-        B[384 + l] = P[0]
-        B[392 + l] = P[1]
-        B[400 + l] = P[2]
-        B[408 + l] = P[3]
-        B[416 + l] = P[4]
-        B[424 + l] = T[0]
-        B[432 + l] = T[1]
-        B[440 + l] = t_f
-        B[472 + l] = fmin
-        B[480 + l] = rmax
-        B[448 + l] = 0.0
-        B[456 + l] = i
+        B[176 + l] = x[0]
+        B[184 + l] = x[1]
+        B[192 + l] = x[2]
+        B[200 + l] = x[3]
+        B[208 + l] = x[4]
+        B[216 + l] = x[5]
+        B[224 + l] = g[0]
+        B[232 + l] = g[1]
+        B[240 + l] = g[2]
+        B[248 + l] = g[3]
+        B[256 + l] = g[4]
+        B[264 + l] = g[5]
+        B[272 + l] = g[6]
+        B[280 + l] = g[7]
+        B[352 + l] = P[0]
+        B[360 + l] = P[1]
+        B[368 + l] = P[2]
+        B[376 + l] = P[3]
+        B[384 + l] = P[4]
+        B[392 + l] = T[0]
+        B[400 + l] = T[1]
+        B[408 + l] = t_f
+        B[440 + l] = fmin
+        B[448 + l] = rmax
+        B[416 + l] = 0.0
+        B[424 + l] = i
         return pos
-    B[456 + l] = -1.0
+    B[424 + l] = -1.0
     return pos
 
 
@@ -1605,18 +1621,18 @@ def _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs):
     non-finite state, stop located inside the step by _locate, the event modes -- written out."""
     s = (B[0 + l], B[8 + l], B[16 + l], B[24 + l])
     k1 = (B[32 + l], B[40 + l], B[48 + l], B[56 + l])
-    x = (B[208 + l], B[216 + l], B[224 + l], B[232 + l], B[240 + l], B[248 + l])
-    g = (B[256 + l], B[264 + l], B[272 + l], B[280 + l], B[288 + l], B[296 + l], B[304 + l], B[312 + l])
-    sn = (B[128 + l], B[136 + l], B[144 + l], B[152 + l])
-    xn = (B[160 + l], B[168 + l], B[176 + l], B[184 + l], B[192 + l], B[200 + l])
-    gn = (B[320 + l], B[328 + l], B[336 + l], B[344 + l], B[352 + l], B[360 + l], B[368 + l], B[376 + l])
-    P = (B[384 + l], B[392 + l], B[400 + l], B[408 + l], B[416 + l])
-    T = (B[424 + l], B[432 + l])
-    t_f = B[440 + l]
-    step = int(B[448 + l])
-    i = int(B[456 + l])
-    fmin = B[472 + l]
-    rmax = B[480 + l]
+    x = (B[176 + l], B[184 + l], B[192 + l], B[200 + l], B[208 + l], B[216 + l])
+    g = (B[224 + l], B[232 + l], B[240 + l], B[248 + l], B[256 + l], B[264 + l], B[272 + l], B[280 + l])
+    sn = (B[96 + l], B[104 + l], B[112 + l], B[120 + l])
+    xn = (B[128 + l], B[136 + l], B[144 + l], B[152 + l], B[160 + l], B[168 + l])
+    gn = (B[288 + l], B[296 + l], B[304 + l], B[312 + l], B[320 + l], B[328 + l], B[336 + l], B[344 + l])
+    P = (B[352 + l], B[360 + l], B[368 + l], B[376 + l], B[384 + l])
+    T = (B[392 + l], B[400 + l])
+    t_f = B[408 + l]
+    step = int(B[416 + l])
+    i = int(B[424 + l])
+    fmin = B[440 + l]
+    rmax = B[448 + l]
     if gn[0] > 0.0 and gn[1] > 0.0 and gn[2] > 0.0 and gn[3] > 0.0 and gn[4] > 0.0 and gn[5] > 0.0 and gn[6] > 0.0 and gn[7] > 0.0:
         steps = step + 1
         _lanes_write(i, sn, xn, REASON_MAX_TIME, steps * h, steps, fmin, rmax, y_ends, outs)
@@ -1731,7 +1747,7 @@ def _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0s, ps, taus, t_fs, L, nmax, 
                 for k in range(N_STATE):
                     y_ends[i, k] = np.nan
             if pos >= y0s.shape[0]:
-                B[456 + l] = -1.0
+                B[424 + l] = -1.0
                 return pos
             i = pos
             pos += 1
@@ -1739,7 +1755,7 @@ def _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0s, ps, taus, t_fs, L, nmax, 
         _drive(T2, taus[i])
         ids[l] = i
         _lanes_fill(mode, B, l, ids[l:l + 1], 0, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
-        if B[456 + l] >= 0.0:
+        if B[424 + l] >= 0.0:
             return pos
         T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, results[i])
 

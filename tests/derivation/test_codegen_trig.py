@@ -81,7 +81,10 @@ def test_the_lane_kernel_is_rendered_unless_lane_width_is_0(spec):
     assert "\nLANE_WIDTH = 8\n" in render_model(spec)
     src = render_model(spec, CodegenConfig(trig="poly", lane_width=4))
     assert "\nLANE_WIDTH = 4\n" in src and "def run_batch_lanes(" in src
-    assert "def _lanes_stage_free(" in src and "def _lanes_stage_locked(" in src
+    assert "def _lanes_stage_free(" in src and "def _lanes_stage_locked(" in src     # three joints: stage loops
+    fused = render_model(spec, CodegenConfig(trig="poly", lane_width=4, lane_fuse=True))
+    assert "def _lanes_rk4_free(" in fused and "def _lanes_rk4_locked(" in fused and "_lanes_stage_" not in fused
+    assert "LANE_ROW_ACC" in src and "LANE_ROW_ACC" not in fused
     # the lanes' right-hand sides: the scalar ones, line for line, with the trig inlined
     scalar = src[src.index("def _deriv_locked("):].split("\n\n\n")[0]
     lanes = src[src.index("def _lanes_deriv_locked("):].split("\n\n\n")[0]

@@ -1,6 +1,6 @@
 """The lock-step lane kernel (run_batch_lanes of the checked-in modules, CodegenConfig's default
 trig="poly", lane_width=8) gives run()'s results bit for bit on every case -- whatever the lane width, the
-blocks and the thread count, in every event mode, at t_max and for a run that diverges -- and its stage and
+blocks and the thread count, in every event mode, at t_max and for a run that diverges -- and its step and
 check loops are vectorised. Slow: hundreds of runs per model and mode.
 """
 
@@ -15,7 +15,7 @@ import pytest
 
 from beetleleg_gen.bench.cases import make_cases
 from beetleleg_gen.bench.config import BENCH_MODELS
-from beetleleg_gen.bench.kernel_calls import torque_tables
+from beetleleg_gen.bench.kernel_calls import lane_step_loop, torque_tables
 from beetleleg_gen.kernels import get_model
 from beetleleg_gen.solvers.layout import EVENT_MODES
 
@@ -103,12 +103,14 @@ def test_a_diverging_run_ends_non_finite_as_in_run(modules, bm):
 
 
 @pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
-def test_the_stage_and_check_loops_are_vectorised(modules, bm):
+def test_the_step_and_check_loops_are_vectorised(modules, bm):
     mod = modules[bm.name]
     B = np.zeros(mod.LANE_ROWS * mod.LANE_WIDTH)
     limits = (0.0,) * len([f for f in mod.SETTINGS_FIELDS if f != "event_mode"])
-    for name, args in ((f"_lanes_stage_{bm.mode}", (B, 0.5, 2.0)), ("_lanes_check", (B, limits, 10, WIDTH))):
-        fresh = numba.njit(error_model="numpy")(getattr(mod, name).py_func)     # not from numba's cache
+    step, step_args = lane_step_loop(get_model(bm.name), bm.mode)       # fused (two-link) or a stage's loop
+    for fn, args in ((step, step_args), (mod._lanes_check, (B, limits, 10, WIDTH))):
+        name = fn.py_func.__name__
+        fresh = numba.njit(error_model="numpy")(fn.py_func)     # not from numba's cache
         fresh(*args)
         ir = fresh.inspect_llvm(fresh.signatures[0])
         widths = {int(w) for w in re.findall(r"<(\d+) x double>", ir)}

@@ -195,16 +195,31 @@ def tune_calls(model, mode: str, y0s, ps, t_fs, h_s: float, t_max: float, tune_s
             lambda res: int(np.nansum(res[:, mod.TUNE_RUNS])))
 
 
-def lane_stage_compiled(model, mode: str):
-    """The lane kernel's stage loop of run mode ``mode`` compiled afresh (not from numba's cache, whose
-    code numba will not show), called once: a dispatcher to inspect, or None without a lane kernel."""
+def lane_step_loop(model, mode: str):
+    """The lane kernel's loop over the lanes that steps run mode ``mode``: ``(function, args)`` --
+    ``_lanes_rk4_<mode>(B, h)`` (the four RK4 stages fused, ``CodegenConfig.lane_fuse``) or
+    ``_lanes_stage_<mode>(B, c, w)`` (one stage) -- with arguments to call it on a zero lane buffer;
+    None without a lane kernel."""
+    mod = model.module
+    if not hasattr(mod, "LANE_ROWS"):
+        return None
+    B = np.zeros(mod.LANE_ROWS * mod.LANE_WIDTH)
+    fused = getattr(mod, f"_lanes_rk4_{mode}", None)
+    return (fused, (B, 1e-4)) if fused is not None else (getattr(mod, f"_lanes_stage_{mode}"), (B, 0.5, 2.0))
+
+
+def lane_step_compiled(model, mode: str):
+    """The lane kernel's step loop of run mode ``mode`` (:func:`lane_step_loop`) compiled afresh (not from
+    numba's cache, whose code numba will not show), called once: a dispatcher to inspect, or None without
+    a lane kernel."""
     import numba
 
-    fn = getattr(model.module, f"_lanes_stage_{mode}", None)
-    if fn is None:
+    loop = lane_step_loop(model, mode)
+    if loop is None:
         return None
+    fn, args = loop
     fresh = numba.njit(error_model="numpy")(fn.py_func)
-    fresh(np.zeros(model.module.LANE_ROWS * model.module.LANE_WIDTH), 0.5, 2.0)
+    fresh(*args)
     return fresh
 
 

@@ -313,7 +313,7 @@ class ModelBench:
         self.res["lanes_bit_identical_compares"] = (
             f"run_batch_lanes[{self.bm.mode}] on 1 and {th} thread(s) (and on the shuffled cases), "
             f"{nb.lane_width} lanes, against {self.run_name} once per case, all {len(sweep_c)} sweep cases")
-        fresh = kc.lane_stage_compiled(self.model, self.bm.mode)
+        fresh = kc.lane_step_compiled(self.model, self.bm.mode)
         if fresh is not None:
             self.res["lanes_stage_code"] = vector_code(fresh)
 
