@@ -52,6 +52,8 @@ The modules, in the order a bench uses them
     numba kernels, the C harness, lambdify + solve_ivp, numpy RK4;
 :mod:`~beetleleg_gen.bench.model_bench`, :mod:`~beetleleg_gen.bench.summary`
     one model's bench step by step; its ratios, flat keys, goals and notes;
+:mod:`~beetleleg_gen.bench.tuning`
+    the torque tuner one position after another (``tune``) against the lanes (``tune_lanes``);
 :mod:`~beetleleg_gen.bench.one_time`, :mod:`~beetleleg_gen.bench.first_run`, :mod:`~beetleleg_gen.bench.llvm_ir`
     the one-time costs measured in fresh processes (``python -m beetleleg_gen.bench.first_run``);
 :mod:`~beetleleg_gen.bench.report`
