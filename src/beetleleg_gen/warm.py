@@ -5,17 +5,27 @@ one compiles it (several seconds for a run kernel, whose right-hand side is
 inlined into the step loop) and later processes load it from the cache in
 well under a second. ``make`` runs this once after installing, so a user's
 first run -- and CI's first test -- does not pay the compile. Prints the time
-each model took.
+each model took. ``--jobs N`` (default: the cores this process may use) warms
+that many models at once, each in a process of its own (numba compiles one
+function at a time per process; its cache files are per function, written
+whole).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 from beetleleg_gen.cli import ArgumentParser, run_cli
+from beetleleg_gen.errors import InputError
 
-__all__ = ["warm", "main"]
+__all__ = ["warm", "warm_parallel", "main"]
+
+#: the closed loop's model (beetleleg_gen.loop): its own kernels
+LOOP = "hind-middle-loop"
 
 
 def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
@@ -31,8 +41,8 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
     from beetleleg_gen.simulate import simulate
     from beetleleg_gen.sweep import warm_up
 
-    loop = models is None or "hind-middle-loop" in models
-    models = [m for m in models if m != "hind-middle-loop"] if models else model_names(include_variants=True)
+    loop = models is None or LOOP in models
+    models = [m for m in models if m != LOOP] if models is not None else model_names(include_variants=True)
     took = {}
     for name in models:
         t0 = time.perf_counter()
@@ -77,10 +87,35 @@ def _warm_lanes(name: str) -> None:
     tune(name, x, 8.0, settings=TuneSettings(T2_lo=1000.0, T2_hi=2000.0, T2_step=500.0))
 
 
+def warm_parallel(jobs: int, *, verbose: bool = True) -> dict[str, float]:
+    """:func:`warm` of every model (the closed loop's too), ``jobs`` models at a time, each in a fresh
+    process (spawned: no numba state is inherited), the slowest first; returns seconds per model."""
+    from beetleleg_gen.kernels import get_model, model_names
+
+    names = sorted(model_names(include_variants=True), key=lambda n: -get_model(n).n) + [LOOP]
+    took = {}
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as ex:
+        futures = [(name, ex.submit(warm, [name], verbose=False)) for name in names]
+        for name, f in futures:
+            took[name] = f.result()[name]
+            if verbose:
+                print(f"warm: {name} kernels ready in {took[name]:.1f} s", flush=True)
+    return took
+
+
 def main(argv=None) -> int:
     ap = ArgumentParser(prog="python -m beetleleg_gen.warm", description=__doc__.splitlines()[0])
-    ap.parse_args(argv)
-    warm()
+    ap.add_argument("--jobs", type=int, default=len(os.sched_getaffinity(0)),
+                    help="models warmed at once, each in its own process (default: the usable cores)")
+    args = ap.parse_args(argv)
+    if args.jobs < 1:
+        raise InputError(f"--jobs {args.jobs} is not allowed: give a whole number >= 1")
+    if args.jobs == 1:
+        warm()
+    else:
+        t0 = time.perf_counter()
+        warm_parallel(args.jobs)
+        print(f"warm: every model ready in {time.perf_counter() - t0:.1f} s ({args.jobs} at a time)", flush=True)
     return 0
 
 

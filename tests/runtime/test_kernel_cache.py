@@ -38,3 +38,10 @@ def test_a_second_process_compiles_no_kernel_and_numba_never_refuses_a_cache():
     assert first["warnings"] == []
     second = json.loads(run_cli("-c", _CHILD).stdout)
     assert second == {"misses": [], "warnings": []}
+
+
+def test_warm_refuses_a_job_count_below_one_in_one_line():
+    r = run_cli("-m", "beetleleg_gen.warm", "--jobs", "0")
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        "python -m beetleleg_gen.warm: error: --jobs 0 is not allowed: give a whole number >= 1"]
