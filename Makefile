@@ -18,12 +18,18 @@ $(STAMP): pyproject.toml
 	$(PY) -m beetleleg_gen.warm
 	@touch $(STAMP)
 
+# the tests in parallel (pytest-xdist): one worker process per core (JOBS=0: serially, in pytest's own
+# process), each test file in one worker (its module-level caches and fixtures are filled once); the files
+# holding slow tests are handed out first (conftest.py), so that no long file is left for the end
+JOBS     ?= auto
+PARALLEL := -n $(JOBS) --dist loadfile --no-loadscope-reorder
+
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(PARALLEL)
 
 # the tests not marked slow (under a minute): what to run while working
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" $(PARALLEL)
 
 derive: $(STAMP)
 	$(PY) -m beetleleg_gen.derive
