@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 91d2676c45a112a3253b6302c77a1d708137267b52c41bfd3d579ef3f9f39b18 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 0069d3ef57ad6201ad83a5c018bb7a2fbf83a251dd42908f8d77186ae2f58c56 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '91d2676c45a112a3253b6302c77a1d708137267b52c41bfd3d579ef3f9f39b18'
+INPUTS_SHA256 = '0069d3ef57ad6201ad83a5c018bb7a2fbf83a251dd42908f8d77186ae2f58c56'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 406daf73bed1b089ce9bb001d3520e27e95a1cb50a18816af42d20774a5d26d9 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 e3580188955ba551d47c62cd4aafc600ea308949492f4a6a95bcb55004167a58 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '406daf73bed1b089ce9bb001d3520e27e95a1cb50a18816af42d20774a5d26d9'
+INPUTS_SHA256 = 'e3580188955ba551d47c62cd4aafc600ea308949492f4a6a95bcb55004167a58'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 

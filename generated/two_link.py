@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 c1ac8d4c8a8ba6f6e6f245320489355cd402800592dd5fb5ada7540a0a68a277 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 abc8d3b18fa5098fdd4592b56a28602fec5304d01c43c9fff2b977176d9e248c (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'c1ac8d4c8a8ba6f6e6f245320489355cd402800592dd5fb5ada7540a0a68a277'
+INPUTS_SHA256 = 'abc8d3b18fa5098fdd4592b56a28602fec5304d01c43c9fff2b977176d9e248c'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
 
