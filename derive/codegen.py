@@ -87,8 +87,8 @@ class CodegenConfig:
         constraints): numba inlines them into the run loop itself instead of
         leaving it to LLVM.
     batch_lanes : int
-        Batch kernels deal cases round-robin to this many lanes before prange
-        splits the lanes among threads (load balance; results do not depend on it).
+        The scalar batch kernels' workers: prange splits them among the threads and each takes
+        the next case not yet taken (results do not depend on it; at least the thread count).
     trig : str
         The sine and cosine of the joint angles in the model's algebra: ``"poly"`` (the default) --
         :func:`beetleleg_gen.solvers.trig.ssincos` (``ssin``, ``scos`` where only one is used;

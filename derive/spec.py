@@ -116,7 +116,7 @@ MAX_NAME_LENGTH = 64
 #: names a generated kernel module defines at its top level (derive/templates/model.py.jinja):
 #: imports, constants, kernels; the per-run-mode kernels match _MODE_KERNEL below
 GENERATED_MODULE_NAMES = frozenset({
-    "math", "np", "njit", "prange", "roots", "tuning",
+    "math", "np", "njit", "prange", "roots", "sharing", "tuning",
     "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_tune_told", "eval_rhs",
     "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
     "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 0069d3ef57ad6201ad83a5c018bb7a2fbf83a251dd42908f8d77186ae2f58c56 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 5535934df630647a814681bf85d732d3ef30772f27e51a61a434bd31e436a307 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from beetleleg_gen.solvers import roots, tuning
+from beetleleg_gen.solvers import roots, sharing, tuning
 from beetleleg_gen.solvers.trig import scos, ssin, ssincos, vcos, vsin, vsincos  # noqa: F401 -- not all used
 from beetleleg_gen.solvers.layout import (  # noqa: F401 -- re-exported: the interface of this module
     AUX_BODY_X_CM, AUX_BODY_Y_CM, AUX_FIELDS, AUX_GRF_X_DYN, AUX_GRF_Y_DYN, AUX_HOLD_TORQUE, AUX_MASS_OK,
@@ -41,9 +41,9 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '0069d3ef57ad6201ad83a5c018bb7a2fbf83a251dd42908f8d77186ae2f58c56'
+INPUTS_SHA256 = '5535934df630647a814681bf85d732d3ef30772f27e51a61a434bd31e436a307'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
-SOLVER_SHA256 = 'd8c4a5068290e2c26a235e25ba73388e7b70cbab3bd8b927b70e1000a3b3ebc1'
+SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 
 N_JOINTS = 3
 N_STATE = 6
@@ -1979,13 +1979,17 @@ def run_dopri5(mode, y0, p, tau, t_f, settings, rtol, atol, t_max, traj, y_end, 
 @njit(parallel=True, cache=True, fastmath=False, error_model='numpy')
 def run_batch_dopri5(mode, y0s, ps, taus, t_fs, settings, rtol, atol, t_max, y_ends, outs):
     """run_batch with run_dopri5: many independent adaptive runs in one call, in parallel over cases
-    (numba prange, BATCH_LANES round-robin lanes); each case's results equal run_dopri5's bit for bit."""
+    (numba prange, the cases shared among BATCH_LANES workers as in run_batch); each case's results equal
+    run_dopri5's bit for bit."""
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
+    counter = np.zeros(1, dtype=np.int64)
     for lane in prange(lanes):
-        for i in range(lane, n, lanes):
+        i = sharing.take(counter)
+        while i < n:
             run_dopri5(mode, y0s[i], ps[i], taus[i], t_fs[i], settings, rtol, atol, t_max, traj, y_ends[i], outs[i])
+            i = sharing.take(counter)
 
 
 
@@ -2029,16 +2033,19 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     repeats its last row) and t_fs (cases, dyne*cm) is one case of run(), with the shared settings, h and
     t_max (s); its final state goes to y_ends[i] and its OUT_FIELDS to outs[i]. Each case runs
     the single-run kernel itself, on its own buffers, so the results equal run()'s bit for bit
-    whatever the thread count. Cases are dealt round-robin to BATCH_LANES lanes (prange splits
-    the lanes in contiguous blocks): neighbouring cases, which tend to take alike times, go to
-    different threads.
+    whatever the thread count. prange splits BATCH_LANES workers among the threads, and each worker
+    takes the next case not yet taken (beetleleg_gen.solvers.sharing) until none is left, so a
+    thread on a slower core takes fewer cases and the threads finish together.
     """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
+    counter = np.zeros(1, dtype=np.int64)
     for lane in prange(lanes):
-        for i in range(lane, n, lanes):
+        i = sharing.take(counter)
+        while i < n:
             run(mode, y0s[i], ps[i], taus[i], t_fs[i], settings, h, t_max, traj, y_ends[i], outs[i])
+            i = sharing.take(counter)
 
 
 
@@ -2101,13 +2108,16 @@ def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
     settings, h and t_max (s), the T2 scan grid (dyne*cm, increasing) and tolerances tol_mm
     (ytravel, mm) and tol_T2 (dyne*cm). TUNE_FIELDS go to results[i], the final state at T2 to
     y_ends[i]; each row is computed on its own, so the results do not depend on the thread
-    count. Rows are dealt round-robin to BATCH_LANES lanes, as in run_batch.    """
+    count. The rows are shared among BATCH_LANES workers as run_batch shares its cases.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
+    counter = np.zeros(1, dtype=np.int64)
     for lane in prange(lanes):
-        for i in range(lane, n, lanes):
+        i = sharing.take(counter)
+        while i < n:
             tune_one(mode, y0s[i], ps[i], t_fs[i], settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
                      y_ends[i], results[i])
+            i = sharing.take(counter)
 
 
 
@@ -2147,14 +2157,17 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
     settings, h and t_max (s), the T2 scan grid (dyne*cm, increasing) and tolerances tol_mm
     (ytravel, mm) and tol_T2 (dyne*cm). TUNE_FIELDS go to results[i], the final state at T2 to
     y_ends[i]; each row is computed on its own, so the results do not depend on the thread
-    count. Rows are dealt round-robin to BATCH_LANES lanes, as in run_batch.
+    count. The rows are shared among BATCH_LANES workers as run_batch shares its cases.
     Every run by run_dopri5: tolerances rtol, atol in place of the step h.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
+    counter = np.zeros(1, dtype=np.int64)
     for lane in prange(lanes):
-        for i in range(lane, n, lanes):
+        i = sharing.take(counter)
+        while i < n:
             tune_one_dopri5(mode, y0s[i], ps[i], t_fs[i], settings, rtol, atol, t_max, grid, tol_mm, tol_T2, maxiter,
                      y_ends[i], results[i])
+            i = sharing.take(counter)
 
 
 
@@ -2334,79 +2347,87 @@ def _lanes_write(i, s, x, reason, t_end, steps, fmin, rmax, y_ends, outs):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
-    """Lane l takes the next case of cases[pos:] that does not stop at its start (those are written
-    at once, as run() ends them); with none left the lane idles (case -1). Returns the new pos."""
-    while pos < cases.shape[0]:
-        i = cases[pos]
-        pos += 1
-        s = (y0s[i][0], y0s[i][1], y0s[i][2], y0s[i][3], y0s[i][4], y0s[i][5],)
-        P = (ps[i][0], ps[i][1], ps[i][2], ps[i][3], ps[i][4], ps[i][5], ps[i][6],)
-        T = _torque_at(taus[i], int(0), 0.0)[1]      # constant torques: a one-row table (the caller checks)
-        t_f = t_fs[i]
-        k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
-        g = _constraints_call(s, x, L, t_f)
-        outs[i, OUT_X_START_CM] = x[AUX_BODY_X_CM]
-        outs[i, OUT_Y_START_CM] = x[AUX_BODY_Y_CM]
-        reason = REASON_NONE
-        for c in range(N_CON):
-            if g[c] <= 0.0:
-                reason = REASON_FIRST_STOP + c
-                break
-        if reason == REASON_NONE and nmax <= 0:
-            reason = REASON_MAX_TIME
-        fmin, rmax = _foot_track(math.inf, math.nan, x)
-        if reason != REASON_NONE:
-            _lanes_write(i, s, x, reason, 0.0, 0, fmin, rmax, y_ends, outs)
-            continue
-        B[0 + l] = s[0]
-        B[48 + l] = k1[0]
-        B[8 + l] = s[1]
-        B[56 + l] = k1[1]
-        B[16 + l] = s[2]
-        B[64 + l] = k1[2]
-        B[24 + l] = s[3]
-        B[72 + l] = k1[3]
-        B[32 + l] = s[4]
-        B[80 + l] = k1[4]
-        B[40 + l] = s[5]
-        B[88 + l] = k1[5]
-        B[288 + l] = x[0]
-        B[296 + l] = x[1]
-        B[304 + l] = x[2]
-        B[312 + l] = x[3]
-        B[320 + l] = x[4]
-        B[328 + l] = x[5]
-        B[336 + l] = g[0]
-        B[344 + l] = g[1]
-        B[352 + l] = g[2]
-        B[360 + l] = g[3]
-        B[368 + l] = g[4]
-        B[376 + l] = g[5]
-        B[384 + l] = g[6]
-        B[392 + l] = g[7]
-        B[400 + l] = g[8]
-        B[408 + l] = g[9]
-        B[416 + l] = g[10]
-        B[424 + l] = g[11]
-        B[528 + l] = P[0]
-        B[536 + l] = P[1]
-        B[544 + l] = P[2]
-        B[552 + l] = P[3]
-        B[560 + l] = P[4]
-        B[568 + l] = P[5]
-        B[576 + l] = P[6]
-        B[584 + l] = T[0]
-        B[592 + l] = T[1]
-        B[600 + l] = T[2]
-        B[608 + l] = t_f
-        B[640 + l] = fmin
-        B[648 + l] = rmax
-        B[616 + l] = 0.0
-        B[624 + l] = i
-        return pos
-    B[624 + l] = -1.0
-    return pos
+def _lanes_start(mode, B, l, i, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+    """Lane l takes case i: True, or False when the run stops at its start (written at once, as
+    run() ends it; the lane is left as it was)."""
+    s = (y0s[i][0], y0s[i][1], y0s[i][2], y0s[i][3], y0s[i][4], y0s[i][5],)
+    P = (ps[i][0], ps[i][1], ps[i][2], ps[i][3], ps[i][4], ps[i][5], ps[i][6],)
+    T = _torque_at(taus[i], int(0), 0.0)[1]      # constant torques: a one-row table (the caller checks)
+    t_f = t_fs[i]
+    k1, x = _deriv_call(mode, s[0], s[1], s[2], s[3], s[4], s[5], P, T)
+    g = _constraints_call(s, x, L, t_f)
+    outs[i, OUT_X_START_CM] = x[AUX_BODY_X_CM]
+    outs[i, OUT_Y_START_CM] = x[AUX_BODY_Y_CM]
+    reason = REASON_NONE
+    for c in range(N_CON):
+        if g[c] <= 0.0:
+            reason = REASON_FIRST_STOP + c
+            break
+    if reason == REASON_NONE and nmax <= 0:
+        reason = REASON_MAX_TIME
+    fmin, rmax = _foot_track(math.inf, math.nan, x)
+    if reason != REASON_NONE:
+        _lanes_write(i, s, x, reason, 0.0, 0, fmin, rmax, y_ends, outs)
+        return False
+    B[0 + l] = s[0]
+    B[48 + l] = k1[0]
+    B[8 + l] = s[1]
+    B[56 + l] = k1[1]
+    B[16 + l] = s[2]
+    B[64 + l] = k1[2]
+    B[24 + l] = s[3]
+    B[72 + l] = k1[3]
+    B[32 + l] = s[4]
+    B[80 + l] = k1[4]
+    B[40 + l] = s[5]
+    B[88 + l] = k1[5]
+    B[288 + l] = x[0]
+    B[296 + l] = x[1]
+    B[304 + l] = x[2]
+    B[312 + l] = x[3]
+    B[320 + l] = x[4]
+    B[328 + l] = x[5]
+    B[336 + l] = g[0]
+    B[344 + l] = g[1]
+    B[352 + l] = g[2]
+    B[360 + l] = g[3]
+    B[368 + l] = g[4]
+    B[376 + l] = g[5]
+    B[384 + l] = g[6]
+    B[392 + l] = g[7]
+    B[400 + l] = g[8]
+    B[408 + l] = g[9]
+    B[416 + l] = g[10]
+    B[424 + l] = g[11]
+    B[528 + l] = P[0]
+    B[536 + l] = P[1]
+    B[544 + l] = P[2]
+    B[552 + l] = P[3]
+    B[560 + l] = P[4]
+    B[568 + l] = P[5]
+    B[576 + l] = P[6]
+    B[584 + l] = T[0]
+    B[592 + l] = T[1]
+    B[600 + l] = T[2]
+    B[608 + l] = t_f
+    B[640 + l] = fmin
+    B[648 + l] = rmax
+    B[616 + l] = 0.0
+    B[624 + l] = i
+    return True
+
+
+@njit(cache=True, fastmath=False, error_model='numpy')
+def _lanes_fill(mode, B, l, counter, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+    """Lane l takes the next case not yet taken (sharing.take: counter is shared by the blocks) that
+    does not stop at its start; with none left the lane idles (case -1)."""
+    while True:
+        i = sharing.take(counter)
+        if i >= y0s.shape[0]:
+            B[624 + l] = -1.0
+            return
+        if _lanes_start(mode, B, l, i, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+            return
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
@@ -2454,9 +2475,10 @@ def _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs):
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width):
-    """The runs of cases (row indices), on `width` <= LANE_WIDTH lanes in lock-step: each lane is
-    refilled with the next case when its run stops. Returns the vector steps taken."""
+def _lanes_block(mode, counter, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width):
+    """Runs of the cases, on `width` <= LANE_WIDTH lanes in lock-step: each lane takes the next case
+    not yet taken (from counter, shared by the blocks) when its run stops. Returns the vector steps
+    taken."""
     L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
     event_mode = int(settings[S_EVENT_MODE])
     nmax = int(math.ceil(t_max / h))
@@ -2464,12 +2486,11 @@ def _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, o
     for j in range(7):
         for l in range(LANE_WIDTH):
             B[(LANE_ROW_P + j) * LANE_WIDTH + l] = 1.0     # idle lanes: finite arithmetic
-    pos = 0
     active = 0
     for l in range(LANE_WIDTH):
         B[LANE_ROW_CASE * LANE_WIDTH + l] = -1.0
         if l < width:
-            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            _lanes_fill(mode, B, l, counter, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
             if B[LANE_ROW_CASE * LANE_WIDTH + l] >= 0.0:
                 active += 1
     vsteps = 0
@@ -2481,7 +2502,7 @@ def _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, o
             if B[LANE_ROW_FIRED * LANE_WIDTH + l] == 0.0:
                 continue
             _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs)
-            pos = _lanes_fill(mode, B, l, cases, pos, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
+            _lanes_fill(mode, B, l, counter, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
             if B[LANE_ROW_CASE * LANE_WIDTH + l] < 0.0:
                 active -= 1
                 continue
@@ -2515,75 +2536,65 @@ def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs,
     blocks and thread count (every lane does run()'s arithmetic; sin and cos are the vectorisable
     beetleleg_gen.solvers.trig functions in both).
 
-    Cases are dealt round-robin to `blocks` blocks (prange splits the blocks among threads); a block
-    runs its cases on `width` <= LANE_WIDTH lanes in lock-step, each lane refilled with the block's
-    next case when its run stops; the stop of a run is located by run()'s scalar code. vsteps[b]
-    (length >= blocks) gets the vector steps of block b (lane utilisation = steps / (width * sum)).
+    `blocks` blocks of `width` <= LANE_WIDTH lanes in lock-step (prange splits the blocks among
+    threads: one block per thread is enough) share the cases: each lane takes the next case not yet
+    taken (beetleleg_gen.solvers.sharing) when its run stops, so a thread on a slower core takes
+    fewer cases and the threads finish together; the stop of a run is located by run()'s scalar
+    code. vsteps[b] (length >= blocks) gets the vector steps of block b (lane utilisation = steps /
+    (width * sum)); how the cases fall to blocks changes from call to call, their results do not.
     """
     n = y0s.shape[0]
     nb = max(1, min(n, blocks))
     w = max(1, min(width, LANE_WIDTH))
+    counter = np.zeros(1, dtype=np.int64)
     for b in prange(nb):
-        cases = np.arange(b, n, nb)
-        vsteps[b] = _lanes_block(mode, cases, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
+        vsteps[b] = _lanes_block(mode, counter, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0s, ps, taus, t_fs, L, nmax, grid, tol_mm, tol_T2, maxiter, tuners,
+def _tune_lanes_next(mode, B, l, i, T2, counter, y0s, ps, taus, t_fs, L, nmax, grid, tol_mm, tol_T2, maxiter, tuners,
                      y_ends, outs, results):
     """Lane l takes its next run: position i's at T2 (dyne*cm) when its tuner (tuners[i]) asks for one,
-    else the first run of position pos, the next one not yet started; a run that stops at its start is
-    told to the tuner at once (as tune_one would). With no position left the lane idles (case -1).
-    The lane's case is the position: its runs' results go to y_ends[i], outs[i]. Returns the new pos."""
+    else the first run of the next position not yet taken (sharing.take: counter is shared by the
+    blocks); a run that stops at its start is told to the tuner at once (as tune_one would). With no
+    position left the lane idles (case -1). The lane's case is the position: its runs' results go to
+    y_ends[i], outs[i]."""
     while True:
         if i < 0 or tuners[i, tuning.TUNER_PHASE] == tuning.PHASE_DONE:
             if i >= 0 and math.isnan(results[i, TUNE_T2]):
                 for k in range(N_STATE):
                     y_ends[i, k] = np.nan
-            if pos >= y0s.shape[0]:
+            i = sharing.take(counter)
+            if i >= y0s.shape[0]:
                 B[624 + l] = -1.0
-                return pos
-            i = pos
-            pos += 1
+                return
             T2 = tuning.tuner_start(tuners[i], grid, results[i])
         _drive(T2, taus[i])
-        ids[l] = i
-        _lanes_fill(mode, B, l, ids[l:l + 1], 0, y0s, ps, taus, t_fs, L, nmax, y_ends, outs)
-        if B[624 + l] >= 0.0:
-            return pos
+        if _lanes_start(mode, B, l, i, y0s, ps, taus, t_fs, L, nmax, y_ends, outs):
+            return
         T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, results[i])
 
 
 @njit(cache=True, fastmath=False, error_model='numpy')
-def _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results,
-                      width):
-    """The tuning of the positions rows (row indices) on `width` <= LANE_WIDTH lanes in lock-step: a lane
-    runs one position's runs one after another, as its tuner asks for them, then the next position's.
-    The block works on its own copies of its rows (the runs' torque tables and OUT_FIELDS, the tuners'
-    states with them) and writes TUNE_FIELDS and the final states to results[rows], y_ends[rows].
-    Returns the vector steps taken."""
+def _tune_lanes_block(mode, counter, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, taus, outs,
+                      tuners, y_ends, results, width):
+    """Tuning on `width` <= LANE_WIDTH lanes in lock-step: a lane runs one position's runs one after
+    another, as its tuner asks for them, then the next position not yet taken (from counter, shared
+    by the blocks). Position i's runs use taus[i] and outs[i], its tuner's state tuners[i]; its
+    TUNE_FIELDS and final state go to results[i], y_ends[i]. Returns the vector steps taken."""
     L = (settings[S_THETA1_LOW_RAD], settings[S_THETA1_HIGH_RAD], settings[S_THETA2_LOW_RAD], settings[S_THETA2_HIGH_RAD], settings[S_THETA3_LOW_RAD], settings[S_THETA3_HIGH_RAD], settings[S_MIN_HEIGHT_CM], settings[S_FOOT_CONTACT], settings[S_FOOT_MU], )
     event_mode = int(settings[S_EVENT_MODE])
     nmax = int(math.ceil(t_max / h))
-    n = rows.shape[0]
-    y0b, pb, tfb = y0s[rows], ps[rows], t_fs[rows]
-    taus = np.zeros((n, 1, N_TORQUE))
-    outs = np.empty((n, N_OUT))
-    tuners = np.empty((n, tuning.TUNER_SIZE))
-    yb = np.empty((n, N_STATE))
-    rb = np.empty((n, N_TUNE))
     B = np.zeros(LANE_ROWS * LANE_WIDTH)
     for j in range(7):
         for l in range(LANE_WIDTH):
             B[(LANE_ROW_P + j) * LANE_WIDTH + l] = 1.0     # idle lanes: finite arithmetic
-    ids = np.empty(LANE_WIDTH, dtype=np.int64)
-    pos = int(0)            # an int64, not a constant: numba would compile _tune_lanes_next for Literal[int](0) too
     active = 0
     for l in range(LANE_WIDTH):
         B[LANE_ROW_CASE * LANE_WIDTH + l] = -1.0
         if l < width:
-            pos = _tune_lanes_next(mode, B, l, int(-1), 0.0, ids, pos, y0b, pb, taus, tfb, L, nmax, grid, tol_mm,
-                                   tol_T2, maxiter, tuners, yb, outs, rb)
+            _tune_lanes_next(mode, B, l, int(-1), 0.0, counter, y0s, ps, taus, t_fs, L, nmax, grid, tol_mm, tol_T2,
+                             maxiter, tuners, y_ends, outs, results)
             if B[LANE_ROW_CASE * LANE_WIDTH + l] >= 0.0:
                 active += 1
     vsteps = 0
@@ -2595,10 +2606,10 @@ def _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_m
             if B[LANE_ROW_FIRED * LANE_WIDTH + l] == 0.0:
                 continue
             i = int(B[LANE_ROW_CASE * LANE_WIDTH + l])
-            _lanes_finish(mode, B, l, L, event_mode, h, taus, yb, outs)
-            T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, rb[i])
-            pos = _tune_lanes_next(mode, B, l, i, T2, ids, pos, y0b, pb, taus, tfb, L, nmax, grid, tol_mm, tol_T2,
-                                   maxiter, tuners, yb, outs, rb)
+            _lanes_finish(mode, B, l, L, event_mode, h, taus, y_ends, outs)
+            T2 = _tune_told(tuners[i], grid, outs[i], tol_mm, tol_T2, maxiter, results[i])
+            _tune_lanes_next(mode, B, l, i, T2, counter, y0s, ps, taus, t_fs, L, nmax, grid, tol_mm, tol_T2,
+                             maxiter, tuners, y_ends, outs, results)
             if B[LANE_ROW_CASE * LANE_WIDTH + l] < 0.0:
                 active -= 1
                 continue
@@ -2609,11 +2620,6 @@ def _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_m
         _lanes_copy(B, LANE_ROW_G, LANE_ROW_GN, N_CON)
         for l in range(LANE_WIDTH):
             B[LANE_ROW_STEP * LANE_WIDTH + l] += 1.0
-    for j in range(n):
-        for k in range(N_STATE):
-            y_ends[rows[j], k] = yb[j, k]
-        for k in range(N_TUNE):
-            results[rows[j], k] = rb[j, k]
     return vsteps
 
 
@@ -2623,16 +2629,20 @@ def tune_lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, ma
     """tune in lock-step lanes: bit for bit tune's results (every run is run()'s, every decision
     tune_one's: beetleleg_gen.solvers.tuning.tuner_told), for any width, blocks and thread count.
 
-    Positions are dealt round-robin to `blocks` blocks (prange splits the blocks among threads); in a
-    block each of `width` <= LANE_WIDTH lanes tunes one position at a time, its runs taken in turn as
-    run_batch_lanes takes cases. Arguments as tune's, then width, blocks and vsteps (length >= blocks:
-    the vector steps of each block).
+    `blocks` blocks (prange splits them among threads: one per thread is enough) share the positions:
+    each of a block's `width` <= LANE_WIDTH lanes tunes one position at a time, its runs taken in
+    turn as its tuner asks for them, then the next position not yet taken
+    (beetleleg_gen.solvers.sharing), so the threads finish together. Arguments as tune's, then
+    width, blocks and vsteps (length >= blocks: the vector steps of each block).
     """
     n = y0s.shape[0]
     nb = max(1, min(n, blocks))
     w = max(1, min(width, LANE_WIDTH))
+    taus = np.zeros((n, 1, N_TORQUE))
+    outs = np.empty((n, N_OUT))
+    tuners = np.empty((n, tuning.TUNER_SIZE))
+    counter = np.zeros(1, dtype=np.int64)
     for b in prange(nb):
-        rows = np.arange(b, n, nb)
-        vsteps[b] = _tune_lanes_block(mode, rows, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
-                                      y_ends, results, w)
+        vsteps[b] = _tune_lanes_block(mode, counter, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
+                                      taus, outs, tuners, y_ends, results, w)
 

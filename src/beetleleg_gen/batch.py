@@ -494,9 +494,10 @@ def batch_runner(m: Model, rs: ResolvedSettings, y0s, ps, taus, t_fs, progress=N
 
 
 def _lanes_kernel(lanes, width: int):
-    """run_batch_lanes called as run_batch: all ``width`` lanes, two blocks of lanes per thread."""
+    """run_batch_lanes called as run_batch: all ``width`` lanes, one block of lanes per thread (the blocks
+    take the cases from a shared counter)."""
     def kernel(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
-        blocks = 2 * numba.get_num_threads()
+        blocks = numba.get_num_threads()
         lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, width, blocks,
               np.zeros(blocks, dtype=np.int64))
     return kernel

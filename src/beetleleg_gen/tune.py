@@ -381,10 +381,11 @@ def _tune_at(m: Model, rs, s: TuneSettings, y0, ps, t_fs, h_s: float, progress):
 
 
 def _lanes_tuner(lanes, width: int):
-    """tune_lanes called as tune: all ``width`` lanes, two blocks of lanes per thread (fewer for a chunk
-    too small to fill them: a block needs ``width`` positions)."""
+    """tune_lanes called as tune: all ``width`` lanes, one block of lanes per thread (the blocks take the
+    positions from a shared counter; fewer blocks for a chunk too small to fill them: a block needs
+    ``width`` positions)."""
     def kernel(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results):
-        blocks = max(1, min(2 * numba.get_num_threads(), len(y0s) // width))
+        blocks = max(1, min(numba.get_num_threads(), len(y0s) // width))
         lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter, y_ends, results, width, blocks,
               np.zeros(blocks, dtype=np.int64))
     return kernel

@@ -80,6 +80,23 @@ def test_lanes_equal_run_bit_for_bit(modules, bm, width, blocks, threads):
 
 
 @pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
+def test_lane_blocks_take_the_cases_from_one_shared_counter(modules, bm):
+    """The blocks are not dealt their cases in advance: on one thread the first block runs them all (it
+    takes each next case as a lane frees) and the blocks after it find none left -- the results are
+    run()'s all the same."""
+    mod = modules[bm.name]
+    model, cases = _cases(bm)
+    settings = model.interface.settings_array("located")
+    numba.set_num_threads(1)
+    try:
+        single, lanes, vsteps = _both(mod, bm, cases, settings, 0.2e-3, 2.0, WIDTH, 3)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert _equal(single, lanes)
+    assert vsteps[0] > 0 and vsteps[1:].tolist() == [0, 0]
+
+
+@pytest.mark.parametrize("bm", BENCH_MODELS, ids=lambda bm: bm.name)
 @pytest.mark.parametrize("event_mode", EVENT_MODES)
 def test_every_event_mode_and_t_max_equal_run(modules, bm, event_mode):
     mod = modules[bm.name]

@@ -235,20 +235,20 @@ class ModelBench:
 
     def _plan_lanes_rows(self) -> None:
         """The lock-step lane kernel (the checked-in one, or with ``--lanes W`` one of W lanes) on one thread
-        and on all (sweep set), two blocks of lanes per thread."""
+        and on all (sweep set), one block of lanes per thread."""
         nb = self.nb
         if nb.lanes is None or self.hn is None:
             return
         h = self.hn / 1000.0
         st = self.chn["results"]["sweep"].steps
         for t_ in sorted({1, self.th}):
-            go, _, _, vsteps = nb.laned(self.sweep_c, h, 2 * t_)
+            go, _, _, vsteps = nb.laned(self.sweep_c, h, t_)
             go()
             self._add("sweep", f"numba_lanes_{t_}thread", on_threads(t_, go), len(self.sweep_c), int(st.sum()),
-                      entry(self.chn, "sweep", threads=t_, lanes=nb.lane_width, blocks=2 * t_,
+                      entry(self.chn, "sweep", threads=t_, lanes=nb.lane_width, blocks=t_,
                             lane_utilisation=float(st.sum() / (nb.lane_width * vsteps.sum())),
                             how=f"run_batch_lanes[{self.bm.mode}]: {nb.lane_width} cases per block in lock-step "
-                                f"(SIMD), lanes refilled as runs stop, {2 * t_} blocks on {t_} thread(s)"))
+                                f"(SIMD), lanes refilled from the cases not yet taken as runs stop, {t_} block(s) on {t_} thread(s)"))
 
     def _plan_default_step_sweep_rows(self) -> None:
         """With a lane kernel: the sweep set at h = 0.1 ms, where the steps (vectorised) rather than the

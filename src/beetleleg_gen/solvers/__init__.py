@@ -25,7 +25,7 @@ from pathlib import Path
 __all__ = ["SOURCES", "source_hash"]
 
 #: the modules of this package that generated kernels compile against
-SOURCES = ("layout.py", "roots.py", "tuning.py", "fused.py", "trig.py", "dopri.py")
+SOURCES = ("layout.py", "roots.py", "tuning.py", "fused.py", "trig.py", "dopri.py", "sharing.py")
 
 
 def source_hash() -> str:
