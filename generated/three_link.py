@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 5535934df630647a814681bf85d732d3ef30772f27e51a61a434bd31e436a307 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 114a0824d85a60e3416757b1b1a42d8e42cf4622e1e4289365d621fab1d6bf7b (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '5535934df630647a814681bf85d732d3ef30772f27e51a61a434bd31e436a307'
+INPUTS_SHA256 = '114a0824d85a60e3416757b1b1a42d8e42cf4622e1e4289365d621fab1d6bf7b'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 
@@ -1984,7 +1984,8 @@ def run_batch_dopri5(mode, y0s, ps, taus, t_fs, settings, rtol, atol, t_max, y_e
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2040,7 +2041,8 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2111,7 +2113,8 @@ def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
     count. The rows are shared among BATCH_LANES workers as run_batch shares its cases.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2161,7 +2164,8 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
     Every run by run_dopri5: tolerances rtol, atol in place of the step h.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2546,7 +2550,8 @@ def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs,
     n = y0s.shape[0]
     nb = max(1, min(n, blocks))
     w = max(1, min(width, LANE_WIDTH))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _lanes_block(mode, counter, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 
@@ -2641,7 +2646,8 @@ def tune_lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, ma
     taus = np.zeros((n, 1, N_TORQUE))
     outs = np.empty((n, N_OUT))
     tuners = np.empty((n, tuning.TUNER_SIZE))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _tune_lanes_block(mode, counter, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
                                       taus, outs, tuners, y_ends, results, w)

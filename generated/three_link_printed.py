@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 74625491d4f8825c5827e09ae4988d8fa5da32ece3ed83a34fcd2b943cd83a50 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 4e9bb3ccc107a8249119cd201b86755b97138b3f45fd6ddbb5778ccb71e69c5d (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '74625491d4f8825c5827e09ae4988d8fa5da32ece3ed83a34fcd2b943cd83a50'
+INPUTS_SHA256 = '4e9bb3ccc107a8249119cd201b86755b97138b3f45fd6ddbb5778ccb71e69c5d'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 
@@ -1985,7 +1985,8 @@ def run_batch_dopri5(mode, y0s, ps, taus, t_fs, settings, rtol, atol, t_max, y_e
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2041,7 +2042,8 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2112,7 +2114,8 @@ def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
     count. The rows are shared among BATCH_LANES workers as run_batch shares its cases.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2162,7 +2165,8 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
     Every run by run_dopri5: tolerances rtol, atol in place of the step h.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -2547,7 +2551,8 @@ def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs,
     n = y0s.shape[0]
     nb = max(1, min(n, blocks))
     w = max(1, min(width, LANE_WIDTH))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _lanes_block(mode, counter, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 
@@ -2642,7 +2647,8 @@ def tune_lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, ma
     taus = np.zeros((n, 1, N_TORQUE))
     outs = np.empty((n, N_OUT))
     tuners = np.empty((n, tuning.TUNER_SIZE))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _tune_lanes_block(mode, counter, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
                                       taus, outs, tuners, y_ends, results, w)

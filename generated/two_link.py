@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 cbbd70ce3a3f38e7b1cde523d5283c4932dc8eb77e06d50adcc1604dfb7afe93 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 fc8045649831ca3debdd20301302544e1282822abd7f5b74c13f2ade5cd95515 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'cbbd70ce3a3f38e7b1cde523d5283c4932dc8eb77e06d50adcc1604dfb7afe93'
+INPUTS_SHA256 = 'fc8045649831ca3debdd20301302544e1282822abd7f5b74c13f2ade5cd95515'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 
@@ -1241,7 +1241,8 @@ def run_batch_dopri5(mode, y0s, ps, taus, t_fs, settings, rtol, atol, t_max, y_e
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -1295,7 +1296,8 @@ def run_batch(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs):
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
     traj = np.empty((0, N_TRAJ))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -1366,7 +1368,8 @@ def tune(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
     count. The rows are shared among BATCH_LANES workers as run_batch shares its cases.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -1416,7 +1419,8 @@ def tune_dopri5(mode, y0s, ps, t_fs, settings, rtol, atol, t_max, grid, tol_mm, 
     Every run by run_dopri5: tolerances rtol, atol in place of the step h.    """
     n = y0s.shape[0]
     lanes = min(n, BATCH_LANES)
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for lane in prange(lanes):
         i = sharing.take(counter)
         while i < n:
@@ -1752,7 +1756,8 @@ def run_batch_lanes(mode, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs,
     n = y0s.shape[0]
     nb = max(1, min(n, blocks))
     w = max(1, min(width, LANE_WIDTH))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _lanes_block(mode, counter, y0s, ps, taus, t_fs, settings, h, t_max, y_ends, outs, w)
 
@@ -1847,7 +1852,8 @@ def tune_lanes(mode, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, ma
     taus = np.zeros((n, 1, N_TORQUE))
     outs = np.empty((n, N_OUT))
     tuners = np.empty((n, tuning.TUNER_SIZE))
-    counter = np.zeros(1, dtype=np.int64)
+    counter = np.empty(1, dtype=np.int64)      # np.empty, not np.zeros: no compile of np.zeros for int64
+    counter[0] = 0
     for b in prange(nb):
         vsteps[b] = _tune_lanes_block(mode, counter, y0s, ps, t_fs, settings, h, t_max, grid, tol_mm, tol_T2, maxiter,
                                       taus, outs, tuners, y_ends, results, w)

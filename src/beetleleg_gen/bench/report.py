@@ -141,7 +141,8 @@ def _model_extra_lines(r: dict) -> list[str]:
                      + ", ".join(f"{k} set {fmt(v, '.2f')}" for k, v in busy.items()))
     if r.get("parallel_speedup") is not None:
         extra.append(f"numba batch on {r['parallel_threads']} threads: {r['parallel_speedup']:.2f}x one thread "
-                     f"(static split of the cases allows at most "
+                     f"(the cases taken from a shared counter; split in advance, in contiguous parts, they "
+                     f"would allow at most "
                      f"{fmt(r.get('static_split_speedup_bound'), '.2f')}x; with parallel_chunksize("
                      f"{PRANGE_CHUNK}): {fmt(r.get('parallel_speedup_chunked'), '.2f')}x; cases shuffled: "
                      f"{fmt(r.get('parallel_speedup_shuffled'), '.2f')}x); "
