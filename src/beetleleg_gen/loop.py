@@ -1,4 +1,5 @@
-"""The closed loop of the hind and the middle leg joined by the body: specs, start, runs, the command.
+"""The closed loop of the hind and the middle leg joined by the body: start, runs, the command (its specs:
+:mod:`beetleleg_gen.loop_spec`).
 
 The loop's kernels (``beetleleg_gen.generated.loop.two_legs_body``, derived by
 :mod:`beetleleg_gen.derive.loop`) take every length, mass and place as run-time
@@ -27,11 +28,9 @@ Examples
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import sys
-import tomllib
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,110 +39,12 @@ import numpy as np
 
 from beetleleg_gen.convergence import MIN_STEPS, TOL_TIME_MS, TOL_TRAVEL_MM, NotConvergedWarning
 from beetleleg_gen.errors import InputError
+from beetleleg_gen.loop_spec import (COORDINATES, SHIPPED_DIR, LoopSpec, is_loop_spec, kernel_module,
+                                     load_loop_spec, loop_models, resolve_spec)
 from beetleleg_gen.settings import check_finite
 
 __all__ = ["LoopSpec", "LoopResult", "load_loop_spec", "loop_models", "initial_state", "simulate_loop",
            "is_loop_spec", "wants_loop", "main", "SHIPPED_DIR"]
-
-#: the shipped loop specs (beetleleg_gen.derive.models.loop: derive/models/loop/ of the repository)
-SHIPPED_DIR = Path(importlib.util.find_spec("beetleleg_gen.derive").origin).parent / "models" / "loop"
-
-_COORDS = ("theta1", "theta2", "theta3", "phi1", "phi2")
-_JOINTS = {"theta1": "hind_foot", "theta2": "hind_knee", "theta3": "hind_hip",
-           "phi1": "middle_foot", "phi2": "middle_knee"}
-_LEG_KEYS = {"name", "foot_x_mm", "tibia_mm", "femur_mm", "tibia_mass_g", "tibia_mass_at", "femur_mass_g",
-             "femur_mass_at", "knee"}
-_BODY_KEYS = {"length_mm", "com_mm", "mass_g", "inertia_g_cm2", "hip_offset_deg", "min_height_mm"}
-_LOOP_KEYS = {"foot_lift", "baumgarte_alpha_1_s", "baumgarte_beta_1_s", "project"}
-_JOINT_KEYS = {"name", "coordinate", "mode", "limits_deg", "profile_ms_torque"}
-_TOP_KEYS = {"model", "leg", "body", "joint", "loop", "initial"}
-
-
-def _module():
-    from beetleleg_gen.generated.loop import two_legs_body
-
-    return two_legs_body
-
-
-@dataclass(frozen=True)
-class LoopSpec:
-    """A closed-loop spec, read and checked.
-
-    Attributes
-    ----------
-    name, title, source : str
-    path : Path
-    params : numpy.ndarray
-        The kernels' parameter vector (cgs; ``PARAM_NAMES`` of the generated module).
-    joints : tuple of str
-        Joint name of each coordinate (``theta1, theta2, theta3, phi1, phi2``).
-    modes : tuple of str
-        ``free`` or ``driven``, per coordinate.
-    limits_rad : tuple of (float, float)
-        Each coordinate's limits (rad; +-inf: none).
-    knees : dict
-        ``{"hind": "above"|"below", "middle": ...}``: the knee above or below the line from the foot to the hip.
-    min_height_mm : float
-    foot_lift : bool
-    project : bool
-    initial : tuple of float or None
-        The spec's default start: body x, y (mm) and angle (deg).
-    profiles : dict
-        A driven joint's default torque profile ``{joint: ((t_ms, dyne_cm), ...)}``.
-    """
-
-    name: str
-    title: str
-    source: str
-    path: Path
-    params: np.ndarray = field(repr=False)
-    joints: tuple
-    modes: tuple
-    limits_rad: tuple
-    knees: dict
-    min_height_mm: float
-    foot_lift: bool
-    project: bool
-    initial: tuple | None
-    profiles: dict
-
-    def param(self, name: str) -> float:
-        """One parameter by its name in the kernels' ``PARAM_NAMES`` (cgs)."""
-        return float(self.params[_module().PARAM_NAMES.index(name)])
-
-    @property
-    def driven(self) -> tuple[str, ...]:
-        """The driven joints' names."""
-        return tuple(j for j, m in zip(self.joints, self.modes) if m == "driven")
-
-
-def _table(where: str, data, keys: set, required: set) -> dict:
-    if not isinstance(data, dict):
-        raise InputError(f"{where} must be a table")
-    unknown = sorted(set(data) - keys)
-    if unknown:
-        raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(sorted(keys))}")
-    missing = sorted(required - set(data))
-    if missing:
-        raise InputError(f"{where}: missing key {missing[0]!r}")
-    return data
-
-
-def _num(where: str, key: str, value, *, positive=False, nonnegative=False, fraction=False) -> float:
-    x = check_finite(f"{where} {key}", value, positive=positive, nonnegative=nonnegative)
-    if fraction and not 0.0 <= x <= 1.0:
-        raise InputError(f"{where} {key} = {x:g} must be a fraction of the link in [0, 1]")
-    return x
-
-
-def is_loop_spec(path: str | Path) -> bool:
-    """True when ``path`` is a TOML file with a ``[[leg]]`` list (a closed-loop spec, not a chain)."""
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
-        return False
-    return isinstance(data.get("leg"), list)
 
 
 def wants_loop(argv) -> bool:
@@ -157,155 +58,6 @@ def wants_loop(argv) -> bool:
             if a.startswith(opt + "=") and test(a[len(opt) + 1:]):
                 return True
     return False
-
-
-def loop_models() -> dict[str, Path]:
-    """The shipped loop specs: model name -> path."""
-    out = {}
-    for path in sorted(SHIPPED_DIR.glob("*.toml")):
-        with open(path, "rb") as fh:
-            out[tomllib.load(fh)["model"]["name"]] = path
-    return out
-
-
-def load_loop_spec(path: str | Path) -> LoopSpec:
-    """Read and check a closed-loop spec (see ``derive/models/loop/hind_middle_loop.toml``).
-
-    Raises
-    ------
-    InputError
-        One line naming the file and the value: not TOML, an unknown or missing key, a leg other than
-        ``hind`` and ``middle``, a non-positive length or mass, a fraction outside [0, 1], a knee other
-        than above/below, a joint mode other than free/driven, limits not increasing.
-    """
-    from beetleleg_gen.torques import check_profile
-
-    path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError(f"loop spec {str(path)!r} cannot be read: {exc.strerror}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"loop spec {path}: not valid TOML: {str(exc).splitlines()[0]}") from None
-    w = str(path)
-    _table(w, data, _TOP_KEYS, {"model", "leg", "body", "joint"})
-    model = _table(f"{w}: [model]", data["model"], {"name", "title", "source", "gravity_cm_s2"},
-                   {"name", "title", "source", "gravity_cm_s2"})
-    legs = data["leg"]
-    if not isinstance(legs, list) or not all(isinstance(leg, dict) for leg in legs) or \
-            sorted(str(leg.get("name")) for leg in legs) != ["hind", "middle"]:
-        raise InputError(f"{w}: [[leg]] must be two legs named 'hind' and 'middle'")
-    leg = {}
-    for item in legs:
-        where = f"{w}: [[leg]] {item['name']}"
-        _table(where, item, _LEG_KEYS, _LEG_KEYS)
-        if item["knee"] not in ("above", "below"):
-            raise InputError(f"{where}: knee = {item['knee']!r}; allowed: above, below")
-        leg[item["name"]] = {
-            "foot_x": _num(where, "foot_x_mm", item["foot_x_mm"]) / 10.0,
-            "tibia": _num(where, "tibia_mm", item["tibia_mm"], positive=True) / 10.0,
-            "femur": _num(where, "femur_mm", item["femur_mm"], positive=True) / 10.0,
-            "tibia_g": _num(where, "tibia_mass_g", item["tibia_mass_g"], positive=True),
-            "tibia_at": _num(where, "tibia_mass_at", item["tibia_mass_at"], fraction=True),
-            "femur_g": _num(where, "femur_mass_g", item["femur_mass_g"], positive=True),
-            "femur_at": _num(where, "femur_mass_at", item["femur_mass_at"], fraction=True),
-            "knee": item["knee"]}
-    where = f"{w}: [body]"
-    body = _table(where, data["body"], _BODY_KEYS, _BODY_KEYS - {"hip_offset_deg", "min_height_mm"})
-    length = _num(where, "length_mm", body["length_mm"], positive=True)
-    com = _num(where, "com_mm", body["com_mm"])
-    if not 0.0 <= com <= length:
-        raise InputError(f"{where} com_mm = {com:g} must lie on the body, in [0, length_mm = {length:g}]")
-    body_g = _num(where, "mass_g", body["mass_g"], positive=True)
-    inertia = _num(where, "inertia_g_cm2", body["inertia_g_cm2"], positive=True)
-    offset = math.radians(_num(where, "hip_offset_deg", body.get("hip_offset_deg", 0.0)))
-    min_height = body.get("min_height_mm")
-    min_height = -math.inf if min_height is None else _num(where, "min_height_mm", min_height)
-    loop = _table(f"{w}: [loop]", data.get("loop", {}), _LOOP_KEYS, set())
-    for key in ("foot_lift", "project"):
-        if not isinstance(loop.get(key, True), bool):
-            raise InputError(f"{w}: [loop] {key} = {loop[key]!r} must be true or false")
-    alpha = _num(f"{w}: [loop]", "baumgarte_alpha_1_s", loop.get("baumgarte_alpha_1_s", 0.0), nonnegative=True)
-    beta = _num(f"{w}: [loop]", "baumgarte_beta_1_s", loop.get("baumgarte_beta_1_s", 0.0), nonnegative=True)
-    joints = data["joint"]
-    if not isinstance(joints, list):
-        raise InputError(f"{w}: [[joint]] must be a list of tables")
-    by_coord = {}
-    for j in joints:
-        where = f"{w}: [[joint]] {j.get('name', '?') if isinstance(j, dict) else j!r}"
-        _table(where, j, _JOINT_KEYS, {"name", "coordinate", "mode"})
-        if j["coordinate"] not in _COORDS:
-            raise InputError(f"{where}: coordinate = {j['coordinate']!r}; allowed: {', '.join(_COORDS)}")
-        if j["coordinate"] in by_coord:
-            raise InputError(f"{where}: coordinate {j['coordinate']} is given twice")
-        if j["mode"] not in ("free", "driven"):
-            raise InputError(f"{where}: mode = {j['mode']!r}; allowed: free, driven")
-        by_coord[j["coordinate"]] = j
-    missing = [c for c in _COORDS if c not in by_coord]
-    if missing:
-        raise InputError(f"{w}: [[joint]]: no joint for coordinate {missing[0]} (every one of "
-                         f"{', '.join(_COORDS)} needs one)")
-    limits, modes, names, profiles = [], [], [], {}
-    for c in _COORDS:
-        j = by_coord[c]
-        where = f"{w}: [[joint]] {j['name']}"
-        if not isinstance(j["name"], str) or not j["name"].isidentifier():
-            raise InputError(f"{where}: name = {j['name']!r} must be a Python identifier")
-        lim = j.get("limits_deg")
-        if lim is None:
-            limits.append((-math.inf, math.inf))
-        else:
-            if not isinstance(lim, list) or len(lim) != 2:
-                raise InputError(f"{where}: limits_deg = {lim!r} must be [low, high]")
-            lo, hi = (_num(where, "limits_deg", v) for v in lim)
-            if not lo < hi:
-                raise InputError(f"{where}: limits_deg = [{lo:g}, {hi:g}]: low must be below high")
-            limits.append((math.radians(lo), math.radians(hi)))
-        modes.append(j["mode"])
-        names.append(j["name"])
-        if "profile_ms_torque" in j:
-            if j["mode"] != "driven":
-                raise InputError(f"{where}: profile_ms_torque on a joint that is not driven")
-            profiles[j["name"]] = check_profile(j["name"], j["profile_ms_torque"])
-    if len(set(names)) != len(names):
-        raise InputError(f"{w}: [[joint]]: two joints share a name")
-    init = data.get("initial")
-    if init is not None:
-        _table(f"{w}: [initial]", init, {"x_mm", "y_mm", "angle_deg"}, {"x_mm", "y_mm", "angle_deg"})
-        init = tuple(_num(f"{w}: [initial]", k, init[k]) for k in ("x_mm", "y_mm", "angle_deg"))
-    for key in ("name", "title", "source"):
-        if not isinstance(model[key], str) or not model[key].strip() or any(ord(ch) < 32 for ch in model[key]):
-            raise InputError(f"{w}: [model] {key} = {model[key]!r} must be one line of text")
-    h, m = leg["hind"], leg["middle"]
-    values = {
-        "hind_tibia_cm": h["tibia"], "hind_femur_cm": h["femur"], "body_cm": length / 10.0,
-        "middle_tibia_cm": m["tibia"], "middle_femur_cm": m["femur"],
-        "hind_foot_x_cm": h["foot_x"], "middle_foot_x_cm": m["foot_x"], "hip_offset_rad": offset,
-        "hind_tibia_g": h["tibia_g"], "hind_tibia_at": h["tibia_at"], "hind_femur_g": h["femur_g"],
-        "hind_femur_at": h["femur_at"], "body_g": body_g, "body_at": com / length,
-        "body_inertia_g_cm2": inertia, "middle_tibia_g": m["tibia_g"], "middle_tibia_at": m["tibia_at"],
-        "middle_femur_g": m["femur_g"], "middle_femur_at": m["femur_at"],
-        "gravity_cm_s2": _num(f"{w}: [model]", "gravity_cm_s2", model["gravity_cm_s2"], nonnegative=True),
-        "baumgarte_alpha_1_s": alpha, "baumgarte_beta_1_s": beta,
-    }
-    params = np.array([values[n] for n in _module().PARAM_NAMES], dtype=np.float64)
-    return LoopSpec(name=model["name"], title=model["title"], source=model["source"], path=path, params=params,
-                    joints=tuple(names), modes=tuple(modes), limits_rad=tuple(limits),
-                    knees={"hind": h["knee"], "middle": m["knee"]},
-                    min_height_mm=min_height * 10.0, foot_lift=loop.get("foot_lift", True),
-                    project=loop.get("project", True), initial=init, profiles=profiles)
-
-
-def _spec(model) -> LoopSpec:
-    if isinstance(model, LoopSpec):
-        return model
-    shipped = loop_models()
-    if isinstance(model, str) and model in shipped:
-        return load_loop_spec(shipped[model])
-    if isinstance(model, (str, Path)) and Path(model).suffix == ".toml":
-        return load_loop_spec(model)
-    raise InputError(f"unknown loop model {model!r}; allowed: {', '.join(shipped)} or a loop spec file (.toml)")
 
 
 def _two_link_ik(foot, hip, l1, l2, knee, leg, pose_text):
@@ -343,7 +95,7 @@ def initial_state(spec: LoopSpec, x_mm: float, y_mm: float, angle_deg: float,
     y = check_finite("y_mm", y_mm) / 10.0
     psi = math.radians(check_finite("angle_deg", angle_deg))
     pose_text = f"body ({x_mm:g}, {y_mm:g}) mm, angle {angle_deg:g} deg"
-    names = _module().PARAM_NAMES
+    names = kernel_module().PARAM_NAMES
     pv = spec.params if params is None else params
 
     def P(name):
@@ -359,7 +111,7 @@ def initial_state(spec: LoopSpec, x_mm: float, y_mm: float, angle_deg: float,
                           spec.knees["middle"], "middle", pose_text)
     t3 = _wrap(psi - (t1 + t2 + math.pi) - P("hip_offset_rad"))
     q = [_wrap(t1), t2, t3, _wrap(f1), f2]
-    for c, j, v, (lo, hi) in zip(_COORDS, spec.joints, q, spec.limits_rad):
+    for c, j, v, (lo, hi) in zip(COORDINATES, spec.joints, q, spec.limits_rad):
         if not lo < v < hi:
             raise InputError(f"{pose_text} starts with {c} ({j}) = {math.degrees(v):.2f} deg, outside its limits "
                              f"[{math.degrees(lo):g}, {math.degrees(hi):g}] deg")
@@ -509,8 +261,8 @@ def simulate_loop(model="hind-middle-loop", x_mm: float | None = None, y_mm: flo
     InputError
         A bad value, an unknown joint, a pose where the loop cannot close.
     """
-    spec = _spec(model)
-    mod = _module()
+    spec = resolve_spec(model)
+    mod = kernel_module()
     if (x_mm is None) != (y_mm is None) or (x_mm is None and angle_deg is not None):
         raise InputError("give the body's pose as x_mm, y_mm (and angle_deg), or none for the spec's [initial]")
     if x_mm is None:
@@ -537,9 +289,9 @@ def simulate_loop(model="hind-middle-loop", x_mm: float | None = None, y_mm: flo
     x0 = initial_state(spec, x_mm, y_mm, angle_deg, p)
     if initial_rates:
         for k, v in initial_rates.items():
-            if k not in _COORDS[:3]:
+            if k not in COORDINATES[:3]:
                 raise InputError(f"initial rate of {k!r}: give the rates of theta1, theta2, theta3 (deg/s)")
-            x0[5 + _COORDS.index(k)] = math.radians(check_finite(f"rate {k}", v))
+            x0[5 + COORDINATES.index(k)] = math.radians(check_finite(f"rate {k}", v))
         _dependent_rates(x0, p)
     table, consts, profiles = _torque_table(spec, torque, torque_profile)
     project = spec.project if project is None else bool(project)
@@ -581,7 +333,7 @@ def simulate_loop(model="hind-middle-loop", x_mm: float | None = None, y_mm: flo
                       f"{err_t:.2g} ms, {err_x:.2g} / {err_y:.2g} mm; stop {reason} vs "
                       f"{mod.STOP_REASONS[int(out2[0])]} at twice the step): give a smaller --step-ms",
                       NotConvergedWarning, stacklevel=2)
-    names = list(_COORDS) + ["d" + c for c in _COORDS]
+    names = list(COORDINATES) + ["d" + c for c in COORDINATES]
     n_rows = int(out[3])
     return LoopResult(
         model=spec.name, stop_reason=reason, lifted_foot=lifted, time_ms=out[1] * 1000.0, steps=int(out[2]),
@@ -602,7 +354,7 @@ def simulate_loop(model="hind-middle-loop", x_mm: float | None = None, y_mm: flo
 
 def _dependent_rates(x: np.ndarray, p: np.ndarray) -> None:
     """Set the middle leg's rates (x[8], x[9]) from the hind chain's so that Phi_q qd = 0."""
-    mod = _module()
+    mod = kernel_module()
     J = np.empty((2, 5))
     mod.constraint_jacobian(x[:5], p, J)
     rhs = -J[:, :3] @ x[5:8]
@@ -650,8 +402,8 @@ def _trajectory_csv(r: LoopResult, path) -> None:
     for c in cols:
         if c == "t_s":
             head.append("t_ms"), conv.append(1000.0)
-        elif c in _COORDS or c.startswith("d") and c[1:] in _COORDS:
-            head.append(f"{c}_deg" if c in _COORDS else f"{c}_deg_s"), conv.append(180.0 / math.pi)
+        elif c in COORDINATES or c.startswith("d") and c[1:] in COORDINATES:
+            head.append(f"{c}_deg" if c in COORDINATES else f"{c}_deg_s"), conv.append(180.0 / math.pi)
         elif c.endswith("_cm"):
             head.append(c[:-3] + "_mm"), conv.append(10.0)
         elif c.endswith("_rad"):
