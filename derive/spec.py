@@ -70,7 +70,6 @@ Examples
 from __future__ import annotations
 
 import builtins
-import difflib
 import hashlib
 import keyword
 import math
@@ -78,6 +77,9 @@ import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from beetleleg_gen.derive.spec_checks import (MAX_PROFILE_KNOTS, SpecError, _check_keys, _did_you_mean, _fail,
+                                              _number, _profile, _string, _text, _unique)
 
 __all__ = [
     "MODELS_DIR",
@@ -147,10 +149,6 @@ KERNEL_LOCAL_NAMES = frozenset({
 #: cosines, u0.. state, a0.., b0.., M00.., Mj0.. solve temporaries, l1.. lengths, m1.. masses, T1.. torques,
 #: v0.. muscle-state rates
 _KERNEL_NUMBERED = re.compile(r"(u|v|x|z|f|a|b|l|m|s|c|T|M|Mj)[0-9]+")
-
-
-class SpecError(ValueError):
-    """A malformed geometry spec; the message is one line naming file, field and value."""
 
 
 def model_name_problem(name: str) -> str | None:
@@ -423,8 +421,6 @@ _MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "varian
 _MODEL_REQUIRED = {"name", "title", "source", "gravity_cm_s2"}
 _JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default", "profile_ms_torque",
                "damping_dyne_cm_s"}
-#: most knots a spec's default torque profile may have
-MAX_PROFILE_KNOTS = 1000
 _LINK_KEYS = {"name", "length_mm"}
 _MASS_KEYS = {"name", "link", "mass_g", "at", "at_kinetic", "at_potential", "inertia_g_mm2"}
 _BODY_KEYS = {"point", "min_height_mm"}
@@ -433,36 +429,6 @@ _MUSCLE_KEYS = ({"name", "origin", "insertion", "joint", "moment_arm_mm", "optim
                  "initial_activation", "excitation_ms"} | {k for k, _, _ in MUSCLE_PARAMETERS})
 _MUSCLE_REQUIRED = {"name"} | {k for k, _, _ in MUSCLE_PARAMETERS}
 _ATTACHMENT_KEYS = {"link", "at", "offset_mm"}
-
-
-def _fail(where: str, msg: str) -> SpecError:
-    return SpecError(f"{where}: {msg}")
-
-
-def _did_you_mean(name: str, allowed) -> str:
-    """`` (did you mean 'length_mm'?)`` for a near miss among ``allowed`` (difflib), else empty."""
-    close = difflib.get_close_matches(name, sorted(allowed), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _profile(where: str, value: object, key: str = "profile_ms_torque",
-             what: str = "torque") -> tuple[tuple[float, float], ...]:
-    """A joint's ``profile_ms_torque`` (or a muscle's ``excitation_ms``): [[t_ms, value], ...], 1 to
-    MAX_PROFILE_KNOTS knots, times >= 0 increasing."""
-    if not isinstance(value, list) or not 1 <= len(value) <= MAX_PROFILE_KNOTS:
-        raise _fail(where, f"{key} = {value!r} must be a list of 1 to {MAX_PROFILE_KNOTS} "
-                           f"[time_ms, {what}] pairs, e.g. [[0, 0], [20, 1]]")
-    knots: list[tuple[float, float]] = []
-    for k, pt in enumerate(value):
-        if not isinstance(pt, list) or len(pt) != 2:
-            raise _fail(where, f"{key}[{k}] = {pt!r} must be a [time_ms, {what}] pair")
-        t = _number(where, f"{key}[{k}][0]", pt[0], lo=0.0)
-        v = _number(where, f"{key}[{k}][1]", pt[1])
-        if knots and not t > knots[-1][0]:
-            raise _fail(where, f"{key}[{k}] at {t:g} ms: times must increase "
-                               f"(the knot before is at {knots[-1][0]:g} ms)")
-        knots.append((t, v))
-    return tuple(knots)
 
 
 def _attachment(where: str, key: str, value: object, link_index: dict) -> Attachment:
@@ -556,49 +522,6 @@ def _muscles(path: str, raw_list: object, link_index: dict, joints: list[Joint])
     return tuple(out)
 
 
-def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
-    if not isinstance(table, dict):
-        raise _fail(where, f"expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise _fail(where, f"unknown field {unknown[0]!r}{_did_you_mean(unknown[0], allowed - set(table))}; "
-                           f"allowed: {', '.join(sorted(allowed))}")
-    missing = sorted(required - set(table))
-    if missing:
-        raise _fail(where, f"missing field {missing[0]!r}; required: {', '.join(sorted(required))}")
-    return table
-
-
-def _number(where: str, key: str, value: object, *, positive: bool = False,
-            lo: float | None = None, hi: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _fail(where, f"{key} = {value!r} is not a number")
-    x = float(value)
-    if not math.isfinite(x):
-        raise _fail(where, f"{key} = {value!r} must be finite")
-    if positive and x <= 0:
-        raise _fail(where, f"{key} = {value!r} must be > 0")
-    if lo is not None and x < lo or hi is not None and x > hi:
-        raise _fail(where, f"{key} = {value!r} must be within [{lo}, {hi}]")
-    return x
-
-
-def _string(where: str, key: str, value: object) -> str:
-    if not isinstance(value, str) or not value:
-        raise _fail(where, f"{key} = {value!r} must be a non-empty string")
-    return value
-
-
-def _text(where: str, key: str, value: object) -> str:
-    """Free text (title, source, note): printable, one line."""
-    text = _string(where, key, value)
-    bad = next((ch for ch in text if not ch.isprintable()), None)
-    if bad is not None:
-        raise _fail(where, f"{key} = {text!r} is not allowed: it contains {bad!r} (U+{ord(bad):04X}); "
-                           "use printable text on one line (no newlines, tabs or other control characters)")
-    return text
-
-
 def _model_name(where: str, key: str, value: object) -> str:
     name = _string(where, key, value)
     problem = model_name_problem(name)
@@ -621,14 +544,6 @@ def _name(where: str, kind: str, value: object) -> str:
                            f"({NAME_PATTERN}, at most {MAX_NAME_LENGTH} characters) that is not a keyword, "
                            f"dunder or generated-code name, e.g. {_NAME_EXAMPLES[kind]!r}")
     return name
-
-
-def _unique(path: str, label: str, names) -> None:
-    seen = set()
-    for name in names:
-        if name in seen:
-            raise _fail(path, f"{label} {name!r} is used twice: {label}s must be unique")
-        seen.add(name)
 
 
 def parse_spec(text: str, path: str = "<string>") -> Spec:
@@ -655,7 +570,7 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     >>> parse_spec('[model]\\nname = "x"')
     Traceback (most recent call last):
     ...
-    derive.spec.SpecError: <string>: missing table [body]
+    beetleleg_gen.derive.spec_checks.SpecError: <string>: missing table [body]
     """
     try:
         doc = tomllib.loads(text)
