@@ -29,8 +29,8 @@ HERE = Path(__file__).resolve().parent
 TEMPLATE_DIR = HERE / "templates"
 
 #: the modules of derive/ that shape the generated code (the audit, cross-checks and CLI do not)
-GENERATOR_SOURCES = ("spec.py", "spec_checks.py", "spec_names.py", "chain.py", "equations.py", "interface.py",
-                     "printer.py", "codegen.py", "muscles.py")
+GENERATOR_SOURCES = ("spec.py", "spec_checks.py", "spec_names.py", "spec_muscles.py", "chain.py", "equations.py",
+                     "interface.py", "printer.py", "codegen.py", "muscles.py")
 
 
 def installed_sympy_version() -> str | None:
