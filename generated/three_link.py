@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 114a0824d85a60e3416757b1b1a42d8e42cf4622e1e4289365d621fab1d6bf7b (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 71a4ba53ca3578cc71bd4da2953e9fa72a6e40bf0b4af36ac380660d9518fa9f (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 5 (model), ch. 7 (constraints), A.2 (initial angles), A.4 (friction)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link'
 TITLE = 'Three-link hind leg: tibia + femur + coxa-to-body link held by friction'
 SPEC_PATH = 'derive/models/three_link.toml'
 SPEC_SHA256 = 'b5e253c076173faa31ad8f85c7db6b74a44e4062877358c640375d85087c080e'
-INPUTS_SHA256 = '114a0824d85a60e3416757b1b1a42d8e42cf4622e1e4289365d621fab1d6bf7b'
+INPUTS_SHA256 = '71a4ba53ca3578cc71bd4da2953e9fa72a6e40bf0b4af36ac380660d9518fa9f'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/three_link_printed.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 4e9bb3ccc107a8249119cd201b86755b97138b3f45fd6ddbb5778ccb71e69c5d (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 8317ef766a33d1b9e89a5fc85f919c411897ffab9134b51ef6aa4b411e6e1125 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, eq. 5.11-5.13 as printed (K1 5.3 and P1 5.4 inconsistent with ch. 5.1)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'three-link-printed'
 TITLE = "Three-link hind leg with the mass placement of the thesis's printed coefficients"
 SPEC_PATH = 'derive/models/three_link_printed.toml'
 SPEC_SHA256 = '4fb51889f953a9fac03014170e3a9a222ccad04a56d6ea12d8b2e80799b578c5'
-INPUTS_SHA256 = '4e9bb3ccc107a8249119cd201b86755b97138b3f45fd6ddbb5778ccb71e69c5d'
+INPUTS_SHA256 = '8317ef766a33d1b9e89a5fc85f919c411897ffab9134b51ef6aa4b411e6e1125'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 

@@ -3,7 +3,7 @@ GENERATED FILE -- DO NOT EDIT. Regenerate with `make derive`.
 
 Spec:      derive/models/two_link.toml
 Templates: derive/templates/model.py.jinja (+ util.jinja, interface.jinja, solver/*.jinja)
-Inputs:    sha256 fc8045649831ca3debdd20301302544e1282822abd7f5b74c13f2ade5cd95515 (spec, templates, generator modules, solver sources, sympy 1.14.0)
+Inputs:    sha256 f4ebef40b70cd08f3490d08f32af682a9b9f1d66f8cb143c3f99b125f0540568 (spec, templates, generator modules, solver sources, sympy 1.14.0)
 Source:    Mallysetty 1992, ch. 2 (parameters), ch. 4 (model), ch. 6 (constraints), A.1 (initial angles)
 Options:   CodegenConfig(trig='poly', lane_width=8)
 
@@ -41,7 +41,7 @@ MODEL = 'two-link'
 TITLE = "Two-link hind leg: tibia + femur, body mass at the femur's end"
 SPEC_PATH = 'derive/models/two_link.toml'
 SPEC_SHA256 = 'b9f0c4bc4a7d99f278c26d858fc5f3e97c80406db038f8dffcf3069e6f47466c'
-INPUTS_SHA256 = 'fc8045649831ca3debdd20301302544e1282822abd7f5b74c13f2ade5cd95515'
+INPUTS_SHA256 = 'f4ebef40b70cd08f3490d08f32af682a9b9f1d66f8cb143c3f99b125f0540568'
 #: sha256 of the runtime solver sources these kernels compile against (beetleleg_gen.solvers)
 SOLVER_SHA256 = '5d683b76a11c4d6e824335cc7e326f3cb7ec72e9e381a985054cfda2359c4cd8'
 
