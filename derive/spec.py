@@ -4,6 +4,10 @@ A spec is a TOML file (see ``derive/models/``) describing a planar serial chain
 pinned at the foot: its joints (how each is actuated and its angle limits), its
 links (lengths) and its point masses (which link, where along it). This module
 reads and validates it into plain frozen dataclasses; nothing here knows sympy.
+Its value checks (and :class:`SpecError`), name rules and muscle entries live in
+:mod:`~beetleleg_gen.derive.spec_checks`, :mod:`~beetleleg_gen.derive.spec_names`
+and :mod:`~beetleleg_gen.derive.spec_muscles`; their public names are importable
+from here.
 
 Units: lengths in the file are in mm, masses in g, gravity in cm/s^2. The
 dataclasses keep the file's units; :mod:`beetleleg_gen.derive.chain` converts to cgs.
@@ -69,15 +73,20 @@ Examples
 
 from __future__ import annotations
 
-import builtins
-import difflib
 import hashlib
-import keyword
 import math
-import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+# the checks, name rules and muscle entries a spec is read with; every public name they had here stays
+# importable from here (MAX_PROFILE_KNOTS and MUSCLE_SYMBOL_PREFIXES are imported for that alone)
+from beetleleg_gen.derive.spec_checks import (MAX_PROFILE_KNOTS, SpecError, _check_keys, _did_you_mean, _fail,
+                                              _number, _profile, _string, _text, _unique)
+from beetleleg_gen.derive.spec_names import (GENERATED_MODULE_NAMES, KERNEL_LOCAL_NAMES, MAX_NAME_LENGTH,
+                                             MODEL_NAME_PATTERN, NAME_PATTERN, _model_name, _name, identifier_problem,
+                                             model_name_problem)
+from beetleleg_gen.derive.spec_muscles import MUSCLE_PARAMETERS, MUSCLE_SYMBOL_PREFIXES, Attachment, Muscle, _muscles
 
 __all__ = [
     "MODELS_DIR",
@@ -105,113 +114,6 @@ __all__ = [
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 JOINT_MODES = ("free", "driven", "friction")
-
-#: a model name: lower-case words joined by '-' (its module name replaces '-' by '_')
-MODEL_NAME_PATTERN = r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$"
-#: a joint, coordinate, link or mass name: a Python identifier
-NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
-#: the longest name allowed (model names become file names)
-MAX_NAME_LENGTH = 64
-
-#: names a generated kernel module defines at its top level (derive/templates/model.py.jinja):
-#: imports, constants, kernels; the per-run-mode kernels match _MODE_KERNEL below
-GENERATED_MODULE_NAMES = frozenset({
-    "math", "np", "njit", "prange", "roots", "sharing", "tuning",
-    "_deriv_call", "_drive", "_locate", "_rk4", "_rk4_call", "_stop_value", "_tune_told", "eval_rhs",
-    "rhs", "rk4_step", "run", "run_batch", "tune", "tune_one", "torques_at", "_torque_at", "_fault",
-    "MODEL", "TITLE", "SPEC_PATH", "SPEC_SHA256", "INPUTS_SHA256", "N_JOINTS", "N_STATE",
-    "JOINT_NAMES", "COORDINATES", "JOINT_MODES", "LINK_NAMES", "MASS_NAMES", "DRIVEN_JOINTS",
-    "FRICTION_JOINT", "FRICTION_DEFAULT", "PARAM_NAMES", "PARAM_DOCS", "DEFAULT_PARAMS", "STOPS",
-    "EVENT_MODE_INDEX", "EVENT_MODES", "STOP_REASONS", "RUN_MODES", "OUT_FIELDS", "TRAJ_COLUMNS",
-    "N_AUX", "N_CON", "INIT_STATUS", "TUNE_STATUS", "TUNE_FIELDS",
-    "mass_matrix", "velocity_terms", "gravity_terms", "energy", "body_position", "body_velocity",
-    "joint_positions", "initial_angles", "initial_states", "constraints", "_constraints", "_record", "muscle_states",
-    "run_dopri5", "run_batch_dopri5", "tune_dopri5", "tune_one_dopri5", "_dp_step",
-    "_dp_step_call", "_dp_fault", "_dp_initial_step", "_dense_coeffs", "_dense_at", "_dense_state", "_dense_locate",
-    "_transition", "run_batch_lanes", "tune_lanes", "ssin", "scos", "ssincos", "vsin", "vcos", "vsincos",
-})
-_MODE_KERNEL = re.compile(r"_?(eval|step|deriv|locate|ytravel|rk4_step|rhs|run|run_batch|tune|tune_one)_[a-z]+(_call)?")
-
-#: the generated modules' constants (their named layouts: OUT_REASON, S_THETA2_HIGH_RAD, ...) are
-#: upper-case: an upper-case name is reserved for them
-_CONSTANT = re.compile(r"[A-Z][A-Z0-9_]*")
-
-#: arguments and locals of the generated kernels that compute with the coordinates
-#: (derive/codegen.py): a coordinate or its rate ``d<coordinate>`` named so would be
-#: overwritten there; numbered names match _KERNEL_NUMBERED below
-KERNEL_LOCAL_NAMES = frozenset({
-    "q", "qd", "p", "y", "P", "T", "tau", "dy", "aux", "out", "M", "C", "G", "E", "d", "g",
-    "hj", "hold", "bx", "by", "x_b", "y_b", "x_cm", "y_cm", "mass_bad", "mass_ok", "fx", "fy",
-})
-#: x0.. / z0.. / f0.. common subexpressions (f: the ground's force on the foot), s1, c12 .. sines and
-#: cosines, u0.. state, a0.., b0.., M00.., Mj0.. solve temporaries, l1.. lengths, m1.. masses, T1.. torques,
-#: v0.. muscle-state rates
-_KERNEL_NUMBERED = re.compile(r"(u|v|x|z|f|a|b|l|m|s|c|T|M|Mj)[0-9]+")
-
-
-class SpecError(ValueError):
-    """A malformed geometry spec; the message is one line naming file, field and value."""
-
-
-def model_name_problem(name: str) -> str | None:
-    """Why ``name`` cannot be a model name, or None when it can (see the module docstring).
-
-    Examples
-    --------
-    >>> model_name_problem("four-link") is None
-    True
-    >>> model_name_problem("two_link")
-    "use lower-case words joined by '-' (^[a-z][a-z0-9]*(-[a-z0-9]+)*$, at most 64 characters), e.g. 'four-link'"
-    """
-    if len(name) > MAX_NAME_LENGTH or not re.fullmatch(MODEL_NAME_PATTERN, name):
-        return (f"use lower-case words joined by '-' ({MODEL_NAME_PATTERN}, at most {MAX_NAME_LENGTH} "
-                f"characters), e.g. 'four-link'")
-    module = name.replace("-", "_")
-    if keyword.iskeyword(module):
-        return f"its module name {module!r} is a Python keyword; choose another name, e.g. 'four-link'"
-    return None
-
-
-def identifier_problem(name: str, *, coordinate: bool = False) -> str | None:
-    """Why ``name`` cannot be a joint, link, mass or (``coordinate=True``) coordinate name, or None.
-
-    Parameters
-    ----------
-    name : str
-    coordinate : bool
-        Also refuse the names a coordinate (or its rate ``d<name>``) cannot take
-        because it becomes a local variable of the generated kernels.
-
-    Examples
-    --------
-    >>> identifier_problem("knee") is None
-    True
-    >>> identifier_problem("the ta")
-    'it is not a Python identifier'
-    >>> identifier_problem("p", coordinate=True)
-    'it is an argument or local variable of the generated kernels'
-    >>> identifier_problem("ir", coordinate=True)
-    "its rate 'dir' is a Python builtin"
-    """
-    if not re.fullmatch(NAME_PATTERN, name):
-        return "it is not a Python identifier"
-    if len(name) > MAX_NAME_LENGTH:
-        return f"it is longer than {MAX_NAME_LENGTH} characters"
-    if keyword.iskeyword(name):
-        return "it is a Python keyword"
-    if name.startswith("__") and name.endswith("__"):
-        return "it is a dunder name (__x__)"
-    if name in GENERATED_MODULE_NAMES or _MODE_KERNEL.fullmatch(name) or _CONSTANT.fullmatch(name):
-        return "it is a name the generated module defines"
-    if name.startswith("_"):
-        return "it starts with '_': such names are the generated module's own"
-    if coordinate:
-        for what, local in (("it", name), (f"its rate {'d' + name!r}", "d" + name)):
-            if local in KERNEL_LOCAL_NAMES or _KERNEL_NUMBERED.fullmatch(local):
-                return f"{what} is an argument or local variable of the generated kernels"
-            if local in vars(builtins):
-                return f"{what} is a Python builtin"
-    return None
 
 
 @dataclass(frozen=True)
@@ -293,83 +195,6 @@ class PointMass:
 
 
 @dataclass(frozen=True)
-class Attachment:
-    """Where a muscle's pathway ends on a link.
-
-    Attributes
-    ----------
-    link : int
-        Index (0-based) of the link.
-    at : float
-        Fraction of the link's length from its proximal joint.
-    offset_mm : float
-        Distance off the link's line, mm, to its left (counter-clockwise from the link's direction).
-    """
-
-    link: int
-    at: float
-    offset_mm: float = 0.0
-
-
-#: a muscle's parameters: (spec key, kernel parameter name (with unit; ``{m}`` the muscle), what it is)
-MUSCLE_PARAMETERS = (
-    ("peak_isometric_force_dyne", "F_max_{m}_dyne", "peak isometric force of muscle {m}, dyne"),
-    ("optimal_fiber_length_mm", "l_M_opt_{m}_cm", "optimal fibre length of muscle {m}, cm"),
-    ("tendon_slack_length_mm", "l_T_slack_{m}_cm", "tendon slack length of muscle {m}, cm"),
-    ("max_fiber_velocity_mm_s", "v_M_max_{m}_cm_s", "maximal fibre (shortening) velocity of muscle {m}, cm/s"),
-    ("optimal_pennation_deg", "alpha_opt_{m}_rad", "optimal pennation angle of muscle {m}, rad"),
-    ("fiber_damping", "beta_{m}", "fibre damping coefficient of muscle {m} (per unit normalised fibre velocity)"),
-    ("activation_time_ms", "tau_a_{m}_s", "activation time constant of muscle {m}, s"),
-    ("deactivation_time_ms", "tau_d_{m}_s", "deactivation time constant of muscle {m}, s"),
-)
-
-
-@dataclass(frozen=True)
-class Muscle:
-    """A Hill-type musculotendon (De Groote et al. 2016, rigid tendon) between two links or about a joint.
-
-    The pathway is either straight between ``origin`` and ``insertion`` (``sympy.physics.mechanics``
-    ``LinearPathway``), or of constant moment arm about ``joint``: its length is
-    ``l_T_slack + l_M_opt cos(alpha_opt) - moment_arm (theta_joint - optimal_angle)``, the fibre at its
-    optimal length at ``optimal_angle_deg``, and a positive moment arm turns the joint's angle up.
-
-    Attributes
-    ----------
-    name : str
-    origin, insertion : Attachment or None
-        The pathway's ends (both given, or neither).
-    joint : int or None
-        The joint of a constant-moment-arm muscle (0-based).
-    moment_arm_mm, optimal_angle_deg : float
-        Its moment arm (mm, signed) and the joint angle (deg) at which the fibre is optimal.
-    peak_isometric_force_dyne, optimal_fiber_length_mm, tendon_slack_length_mm, max_fiber_velocity_mm_s,
-    optimal_pennation_deg, fiber_damping, activation_time_ms, deactivation_time_ms : float
-        The musculotendon's parameters in the file's units (:data:`MUSCLE_PARAMETERS`).
-    initial_activation : float
-        Activation at the start of a run, in [0, 1].
-    excitation_ms : tuple of (float, float) or None
-        The default excitation profile, knots (time ms, excitation in [0, 1]); None: excitation 0.
-    """
-
-    name: str
-    origin: Attachment | None
-    insertion: Attachment | None
-    joint: int | None
-    moment_arm_mm: float
-    optimal_angle_deg: float
-    peak_isometric_force_dyne: float
-    optimal_fiber_length_mm: float
-    tendon_slack_length_mm: float
-    max_fiber_velocity_mm_s: float
-    optimal_pennation_deg: float
-    fiber_damping: float
-    activation_time_ms: float
-    deactivation_time_ms: float
-    initial_activation: float = 0.0
-    excitation_ms: tuple[tuple[float, float], ...] | None = None
-
-
-@dataclass(frozen=True)
 class Spec:
     """A validated geometry spec (units of the file: mm, g, cm/s^2).
 
@@ -423,212 +248,10 @@ _MODEL_KEYS = {"name", "title", "source", "gravity_cm_s2", "variant_of", "varian
 _MODEL_REQUIRED = {"name", "title", "source", "gravity_cm_s2"}
 _JOINT_KEYS = {"name", "coordinate", "offset_deg", "mode", "limits_deg", "friction_default", "profile_ms_torque",
                "damping_dyne_cm_s"}
-#: most knots a spec's default torque profile may have
-MAX_PROFILE_KNOTS = 1000
 _LINK_KEYS = {"name", "length_mm"}
 _MASS_KEYS = {"name", "link", "mass_g", "at", "at_kinetic", "at_potential", "inertia_g_mm2"}
 _BODY_KEYS = {"point", "min_height_mm"}
 _INITIAL_KEYS = {"knee", "aligned_links"}
-_MUSCLE_KEYS = ({"name", "origin", "insertion", "joint", "moment_arm_mm", "optimal_angle_deg",
-                 "initial_activation", "excitation_ms"} | {k for k, _, _ in MUSCLE_PARAMETERS})
-_MUSCLE_REQUIRED = {"name"} | {k for k, _, _ in MUSCLE_PARAMETERS}
-_ATTACHMENT_KEYS = {"link", "at", "offset_mm"}
-
-
-def _fail(where: str, msg: str) -> SpecError:
-    return SpecError(f"{where}: {msg}")
-
-
-def _did_you_mean(name: str, allowed) -> str:
-    """`` (did you mean 'length_mm'?)`` for a near miss among ``allowed`` (difflib), else empty."""
-    close = difflib.get_close_matches(name, sorted(allowed), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _profile(where: str, value: object, key: str = "profile_ms_torque",
-             what: str = "torque") -> tuple[tuple[float, float], ...]:
-    """A joint's ``profile_ms_torque`` (or a muscle's ``excitation_ms``): [[t_ms, value], ...], 1 to
-    MAX_PROFILE_KNOTS knots, times >= 0 increasing."""
-    if not isinstance(value, list) or not 1 <= len(value) <= MAX_PROFILE_KNOTS:
-        raise _fail(where, f"{key} = {value!r} must be a list of 1 to {MAX_PROFILE_KNOTS} "
-                           f"[time_ms, {what}] pairs, e.g. [[0, 0], [20, 1]]")
-    knots: list[tuple[float, float]] = []
-    for k, pt in enumerate(value):
-        if not isinstance(pt, list) or len(pt) != 2:
-            raise _fail(where, f"{key}[{k}] = {pt!r} must be a [time_ms, {what}] pair")
-        t = _number(where, f"{key}[{k}][0]", pt[0], lo=0.0)
-        v = _number(where, f"{key}[{k}][1]", pt[1])
-        if knots and not t > knots[-1][0]:
-            raise _fail(where, f"{key}[{k}] at {t:g} ms: times must increase "
-                               f"(the knot before is at {knots[-1][0]:g} ms)")
-        knots.append((t, v))
-    return tuple(knots)
-
-
-def _attachment(where: str, key: str, value: object, link_index: dict) -> Attachment:
-    """A muscle's ``origin``/``insertion``: ``{link = "femur", at = 0.2, offset_mm = 0.3}``."""
-    t = _check_keys(f"{where}: {key}", value, _ATTACHMENT_KEYS, {"link", "at"})
-    link = _string(f"{where}: {key}", "link", t["link"])
-    if link not in link_index:
-        raise _fail(where, f"{key} link = {link!r} is not a link of this spec{_did_you_mean(link, link_index)}; "
-                           f"links: {', '.join(link_index)}")
-    return Attachment(link_index[link], _number(where, f"{key} at", t["at"], lo=-1.0, hi=2.0),
-                      _number(where, f"{key} offset_mm", t.get("offset_mm", 0.0)))
-
-
-#: names the derivation makes from a muscle's name (symbols of the generated kernels: kernel locals)
-MUSCLE_SYMBOL_PREFIXES = ("act_", "exc_", "Fmax_", "lMopt_", "lTslack_", "vMmax_", "alpha_", "beta_", "taua_",
-                          "taud_")
-
-
-def _muscles(path: str, raw_list: object, link_index: dict, joints: list[Joint]) -> tuple[Muscle, ...]:
-    """The ``[[muscle]]`` entries (see :class:`Muscle`)."""
-    if not isinstance(raw_list, list):
-        raise _fail(path, "muscle must be an array of tables: [[muscle]]")
-    joint_index = {j.name: i for i, j in enumerate(joints)}
-    taken = {j.coordinate for j in joints} | {"d" + j.coordinate for j in joints}
-    out = []
-    for i, raw in enumerate(raw_list):
-        w = f"{path}: muscle {i + 1}"
-        t = _check_keys(w, raw, _MUSCLE_KEYS, _MUSCLE_REQUIRED)
-        name = _name(w, "muscle", t["name"])
-        w = f"{w} ({name})"
-        for prefix in MUSCLE_SYMBOL_PREFIXES:
-            if prefix + name in taken:
-                raise _fail(w, f"name {name!r} is not allowed: {prefix + name!r} would be both a coordinate (or "
-                               "rate) and a muscle quantity of the generated kernels; rename one of them")
-        points = [k for k in ("origin", "insertion") if k in t]
-        arm = [k for k in ("joint", "moment_arm_mm", "optimal_angle_deg") if k in t]
-        if points and arm or not points and not arm:
-            raise _fail(w, "give its pathway either as origin and insertion (points on links) or as joint, "
-                           "moment_arm_mm and optimal_angle_deg (a constant moment arm), one of the two")
-        origin = insertion = joint = None
-        moment_arm = optimal_angle = 0.0
-        if points:
-            if len(points) != 2:
-                raise _fail(w, f"missing field {({'origin', 'insertion'} - set(points)).pop()!r}: a straight "
-                               "pathway needs both origin and insertion")
-            origin = _attachment(w, "origin", t["origin"], link_index)
-            insertion = _attachment(w, "insertion", t["insertion"], link_index)
-            if origin.link == insertion.link:
-                raise _fail(w, "origin and insertion are on the same link: the muscle would span no joint")
-        else:
-            missing = sorted({"joint", "moment_arm_mm", "optimal_angle_deg"} - set(arm))
-            if missing:
-                raise _fail(w, f"missing field {missing[0]!r}: a constant-moment-arm pathway needs joint, "
-                               "moment_arm_mm and optimal_angle_deg")
-            jname = _string(w, "joint", t["joint"])
-            if jname not in joint_index:
-                raise _fail(w, f"joint = {jname!r} is not a joint of this spec{_did_you_mean(jname, joint_index)}; "
-                               f"joints: {', '.join(joint_index)}")
-            joint = joint_index[jname]
-            moment_arm = _number(w, "moment_arm_mm", t["moment_arm_mm"])
-            if moment_arm == 0.0:
-                raise _fail(w, "moment_arm_mm = 0 would make the muscle act on nothing: give a signed, non-zero "
-                               "moment arm (mm)")
-            optimal_angle = _number(w, "optimal_angle_deg", t["optimal_angle_deg"], lo=-360, hi=360)
-        values = {}
-        for key, _, _ in MUSCLE_PARAMETERS:
-            if key == "optimal_pennation_deg":
-                values[key] = _number(w, key, t[key], lo=0.0, hi=89.0)
-            elif key == "fiber_damping":
-                values[key] = _number(w, key, t[key])
-                if values[key] < 0:
-                    raise _fail(w, f"fiber_damping = {t[key]!r} must be >= 0")
-            else:
-                values[key] = _number(w, key, t[key], positive=True)
-        excitation = None
-        if "excitation_ms" in t:
-            excitation = _profile(w, t["excitation_ms"], "excitation_ms", "excitation")
-            bad = next((v for _, v in excitation if not 0.0 <= v <= 1.0), None)
-            if bad is not None:
-                raise _fail(w, f"excitation_ms value {bad!r} must be within [0, 1]")
-        out.append(Muscle(name, origin, insertion, joint, moment_arm, optimal_angle, **values,
-                          initial_activation=_number(w, "initial_activation", t.get("initial_activation", 0.0),
-                                                     lo=0.0, hi=1.0),
-                          excitation_ms=excitation))
-    _unique(path, "muscle name", [m.name for m in out])
-    upper = [m.name.upper() for m in out]          # the torque table's constants: TORQUE_EXCITATION_<MUSCLE>
-    for k, name in enumerate(upper):
-        if name in upper[:k]:
-            raise _fail(path, f"muscle names {out[upper.index(name)].name!r} and {out[k].name!r} differ only in "
-                              "case: they would name the same constant (TORQUE_EXCITATION_<MUSCLE>)")
-    return tuple(out)
-
-
-def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
-    if not isinstance(table, dict):
-        raise _fail(where, f"expected a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise _fail(where, f"unknown field {unknown[0]!r}{_did_you_mean(unknown[0], allowed - set(table))}; "
-                           f"allowed: {', '.join(sorted(allowed))}")
-    missing = sorted(required - set(table))
-    if missing:
-        raise _fail(where, f"missing field {missing[0]!r}; required: {', '.join(sorted(required))}")
-    return table
-
-
-def _number(where: str, key: str, value: object, *, positive: bool = False,
-            lo: float | None = None, hi: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _fail(where, f"{key} = {value!r} is not a number")
-    x = float(value)
-    if not math.isfinite(x):
-        raise _fail(where, f"{key} = {value!r} must be finite")
-    if positive and x <= 0:
-        raise _fail(where, f"{key} = {value!r} must be > 0")
-    if lo is not None and x < lo or hi is not None and x > hi:
-        raise _fail(where, f"{key} = {value!r} must be within [{lo}, {hi}]")
-    return x
-
-
-def _string(where: str, key: str, value: object) -> str:
-    if not isinstance(value, str) or not value:
-        raise _fail(where, f"{key} = {value!r} must be a non-empty string")
-    return value
-
-
-def _text(where: str, key: str, value: object) -> str:
-    """Free text (title, source, note): printable, one line."""
-    text = _string(where, key, value)
-    bad = next((ch for ch in text if not ch.isprintable()), None)
-    if bad is not None:
-        raise _fail(where, f"{key} = {text!r} is not allowed: it contains {bad!r} (U+{ord(bad):04X}); "
-                           "use printable text on one line (no newlines, tabs or other control characters)")
-    return text
-
-
-def _model_name(where: str, key: str, value: object) -> str:
-    name = _string(where, key, value)
-    problem = model_name_problem(name)
-    if problem:
-        label = "model name" if key == "name" else f"{key} (a model name)"
-        raise _fail(where, f"{label} {name!r} is not allowed: {problem}")
-    return name
-
-
-_NAME_EXAMPLES = {"joint": "knee", "coordinate": "theta2", "link": "femur", "mass": "body", "muscle": "extensor"}
-
-
-def _name(where: str, kind: str, value: object) -> str:
-    """A joint, coordinate, link or mass name (see the module docstring)."""
-    name = _string(where, "coordinate" if kind == "coordinate" else "name", value)
-    problem = identifier_problem(name, coordinate=kind == "coordinate")
-    if problem:
-        label = "coordinate" if kind == "coordinate" else f"{kind} name"
-        raise _fail(where, f"{label} {name!r} is not allowed: {problem}; use a Python identifier "
-                           f"({NAME_PATTERN}, at most {MAX_NAME_LENGTH} characters) that is not a keyword, "
-                           f"dunder or generated-code name, e.g. {_NAME_EXAMPLES[kind]!r}")
-    return name
-
-
-def _unique(path: str, label: str, names) -> None:
-    seen = set()
-    for name in names:
-        if name in seen:
-            raise _fail(path, f"{label} {name!r} is used twice: {label}s must be unique")
-        seen.add(name)
 
 
 def parse_spec(text: str, path: str = "<string>") -> Spec:
@@ -655,7 +278,7 @@ def parse_spec(text: str, path: str = "<string>") -> Spec:
     >>> parse_spec('[model]\\nname = "x"')
     Traceback (most recent call last):
     ...
-    derive.spec.SpecError: <string>: missing table [body]
+    beetleleg_gen.derive.spec_checks.SpecError: <string>: missing table [body]
     """
     try:
         doc = tomllib.loads(text)
