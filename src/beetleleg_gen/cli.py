@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -177,6 +178,7 @@ def install_early_handlers(prog: str | None = None) -> None:
     if prog is not None:
         _early_prog = prog
         _install()
+        sys.excepthook = _early_excepthook
         return
     argv = list(getattr(sys, "orig_argv", []))
     module = None
@@ -191,6 +193,21 @@ def install_early_handlers(prog: str | None = None) -> None:
     if pkg == "beetleleg_gen" and (name in CLI_MODULES or not name):   # not name: python -m beetleleg_gen
         _early_prog = f"python -m {module}"
         _install()
+        sys.excepthook = _early_excepthook
+
+
+def _early_excepthook(exc_type, exc, tb) -> None:
+    """An error that ends the process after a signal arrived while the tool was still importing is that
+    signal's doing -- an extension module turns the interrupt raised inside its import into another error
+    (numpy's, interrupted while importing datetime, an ImportError) -- so the process ends as the early
+    handler would: its one line (already said), status 128 + the signal's number, no traceback. Nothing
+    has been written while importing. Any other error: Python's own report."""
+    if _received is not None and not _running:
+        if not _early_said:
+            print(_message(_early_prog or "beetleleg_gen", _received), file=sys.stderr)
+        sys.stderr.flush()
+        os._exit(128 + _received)
+    sys.__excepthook__(exc_type, exc, tb)
 
 
 #: environment variables the kernels read, and what each allows
@@ -257,6 +274,11 @@ def run_cli(prog: str, main, argv=None) -> int:
         except KeyboardInterrupt as exc:  # ours, or Python's own where ours are not installed
             if _received is None:
                 _received = getattr(exc, "signum", signal.SIGINT)
+        except Exception:
+            if _received is None:
+                raise
+            # the interrupt, raised inside code that turned it into another error: an extension module's
+            # import (numpy's, interrupted while importing datetime, fails with an ImportError)
         if _received is not None:         # also when main returned normally: an interrupt was swallowed
             code, line = 128 + _received, (None if _early_said else _message(prog, _received))
         with signals_deferred():
