@@ -36,6 +36,21 @@ __all__ = ["Model", "Drive", "get_model", "model_names", "register_model", "requ
            "check_finite", "StaleKernelsError"]
 
 
+_SINGLE_RUN: dict = {}
+
+
+def _single_run(model: Model):
+    """:meth:`Model.single_run_kernel` of ``run``, looked up once per module."""
+    key = id(model.module)
+    if key not in _SINGLE_RUN:
+        from beetleleg_gen import aot
+
+        aot_run = aot.load_run(model)
+        jit = model.kernel("run")
+        _SINGLE_RUN[key] = (model.module, jit if aot_run is None else aot.checked_run(aot_run, jit))
+    return _SINGLE_RUN[key][1]
+
+
 class StaleKernelsError(RuntimeError):
     """A generated module was rendered against other solver sources than the ones installed."""
 
@@ -456,6 +471,15 @@ class Model:
     def kernel(self, name: str):
         """A generated function by name."""
         return getattr(self.module, name)
+
+    def single_run_kernel(self, name: str):
+        """The kernel for single runs of ``name`` (``run``, ``run_dopri5``): for ``run``, the one compiled
+        ahead of time for this module when it was built (:mod:`beetleleg_gen.aot`: a first run in a fresh
+        process compiles nothing), taken for the arguments it was compiled for; otherwise, and for any
+        other name, :meth:`kernel`."""
+        if name != "run":
+            return self.kernel(name)
+        return _single_run(self)
 
 
 @dataclass(frozen=True)

@@ -320,7 +320,7 @@ def simulate(model: str | Model | None = None, x_mm: float | None = None, y_mm: 
     else:
         y0 = m.initial_state(x_mm, y_mm, rs.params, rs.kernel_settings)
     s = rs.settings
-    kernel = m.kernel(rs.kernel_name("run"))
+    kernel = m.single_run_kernel(rs.kernel_name("run"))
 
     def run(h_s, t_max_s, traj):
         y_end = np.empty(len(m.state_names))

@@ -28,9 +28,10 @@ __all__ = ["warm", "warm_parallel", "main"]
 LOOP = "hind-middle-loop"
 
 
-def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
+def warm(models=None, *, verbose: bool = True, aot: bool = True) -> dict[str, float]:
     """Compile (or load) the single-run, batch and tuning kernels of ``models`` (RK4 and dopri5; the lane
-    kernels of a model that has them), and their kinematics.
+    kernels of a model that has them), and their kinematics; with ``aot``, build the ahead-of-time ``run``
+    (:mod:`beetleleg_gen.aot`) of each that has none yet.
 
     Returns
     -------
@@ -59,6 +60,8 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
         m.interface.torques_of(m.drive(1400.0 if m.driven else None).table, 0.0)
         for kinematics in ("body_position", "joint_positions"):       # body_velocity: in simulate
             m.kernel(kinematics)(m.initial_angles(6.0, 8.0), m.params())
+        if aot:
+            _build_aot(m)
         took[name] = time.perf_counter() - t0
         if verbose:
             print(f"warm: {name} kernels ready in {took[name]:.1f} s", flush=True)
@@ -71,6 +74,21 @@ def warm(models=None, *, verbose: bool = True) -> dict[str, float]:
         if verbose:
             print(f"warm: hind-middle-loop kernels ready in {took['hind-middle-loop']:.1f} s", flush=True)
     return took
+
+
+def _build_aot(m) -> None:
+    """The ahead-of-time ``run`` of model ``m`` unless it is there; when it cannot be built (numba.pycc
+    needs a C compiler), one line says so and the JIT kernel stays the only one."""
+    from beetleleg_gen import aot
+
+    if aot.aot_path(m).exists():
+        return
+    try:
+        aot.build(m)
+    except Exception as exc:         # noqa: BLE001 -- pycc fails in many ways (compiler, headers); none is fatal
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        print(f"warm: {m.name}: no ahead-of-time run kernel ({type(exc).__name__}: {first}); first runs compile "
+              f"it", file=sys.stderr, flush=True)
 
 
 def _warm_lanes(name: str) -> None:
@@ -87,7 +105,7 @@ def _warm_lanes(name: str) -> None:
     tune(name, x, 8.0, settings=TuneSettings(T2_lo=1000.0, T2_hi=2000.0, T2_step=500.0))
 
 
-def warm_parallel(jobs: int, *, verbose: bool = True) -> dict[str, float]:
+def warm_parallel(jobs: int, *, verbose: bool = True, aot: bool = True) -> dict[str, float]:
     """:func:`warm` of every model (the closed loop's too), ``jobs`` models at a time, each in a fresh
     process (spawned: no numba state is inherited), the slowest first; returns seconds per model."""
     from beetleleg_gen.kernels import get_model, model_names
@@ -95,7 +113,7 @@ def warm_parallel(jobs: int, *, verbose: bool = True) -> dict[str, float]:
     names = sorted(model_names(include_variants=True), key=lambda n: -get_model(n).n) + [LOOP]
     took = {}
     with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as ex:
-        futures = [(name, ex.submit(warm, [name], verbose=False)) for name in names]
+        futures = [(name, ex.submit(warm, [name], verbose=False, aot=aot)) for name in names]
         for name, f in futures:
             took[name] = f.result()[name]
             if verbose:
@@ -107,14 +125,16 @@ def main(argv=None) -> int:
     ap = ArgumentParser(prog="python -m beetleleg_gen.warm", description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=len(os.sched_getaffinity(0)),
                     help="models warmed at once, each in its own process (default: the usable cores)")
+    ap.add_argument("--no-aot", action="store_true",
+                    help="do not build the ahead-of-time run kernels (beetleleg_gen.aot)")
     args = ap.parse_args(argv)
     if args.jobs < 1:
         raise InputError(f"--jobs {args.jobs} is not allowed: give a whole number >= 1")
     if args.jobs == 1:
-        warm()
+        warm(aot=not args.no_aot)
     else:
         t0 = time.perf_counter()
-        warm_parallel(args.jobs)
+        warm_parallel(args.jobs, aot=not args.no_aot)
         print(f"warm: every model ready in {time.perf_counter() - t0:.1f} s ({args.jobs} at a time)", flush=True)
     return 0
 

@@ -63,7 +63,7 @@ def test_first_run_is_a_module_run_with_python_m():
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout.strip().splitlines()[-1])
-    assert set(d) == {"t_start", "t_first_result", "import_s", "first_run_s", "first_batch_s", "llvm"}
+    assert set(d) == {"t_start", "t_first_result", "import_s", "first_run_s", "first_batch_s", "llvm", "aot"}
     assert d["t_first_result"] >= d["t_start"] and d["first_batch_s"] is not None and d["llvm"] is None
 
 

@@ -42,6 +42,7 @@ GOALS = {
     "parallel_speedup": 1.6,           # batch on 2 cores >= 1.6 x one thread (and bit-identical)
     "warm_second_process_s": 1.0,      # a second process waits < 1 s before its first run
     "cold_first_run_s": 3.0,           # first run with an empty numba cache < 3 s
+    "cold_first_run_aot_s": 3.0,       # the same with the ahead-of-time run kernel (beetleleg_gen.aot)
     "c_simd_vs_c_steps": 4.0,          # the C ceiling (lock-step lanes, libmvec) >= 4 x scalar C, 1 thread
     "lanes_vs_c_steps_1thread": 3.0,   # the lane kernel (--lanes) >= 3 x scalar C steps/s on one thread
     "lanes_vs_c_steps_all_threads": 5.5,   # ... and >= 5.5 x on two

@@ -29,14 +29,16 @@ __all__ = ["FIRST_RUN_MODULE", "first_run_process", "median_process", "one_time_
 FIRST_RUN_MODULE = "beetleleg_gen.bench.first_run"
 
 
-def first_run_process(model: str, mode: str, cache_dir: str | None, batch: bool, llvm: bool = False) -> dict:
-    """Start ``python -m beetleleg_gen.bench.first_run`` (numba's cache in ``cache_dir``, None: the default)
-    and time it from here: the wait before its first result and its parts."""
+def first_run_process(model: str, mode: str, cache_dir: str | None, batch: bool, llvm: bool = False,
+                      aot: bool = False) -> dict:
+    """Start ``python -m beetleleg_gen.bench.first_run`` (numba's cache in ``cache_dir``, None: the default;
+    ``aot``: on the kernel single runs take) and time it from here: the wait before its first result and its
+    parts."""
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
     cmd = ([sys.executable, "-m", FIRST_RUN_MODULE, model, mode] + (["--batch"] if batch else [])
-           + (["--llvm"] if llvm else []))
+           + (["--llvm"] if llvm else []) + (["--aot"] if aot else []))
     t0 = time.monotonic()
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
     wall = time.monotonic() - t0
@@ -45,7 +47,8 @@ def first_run_process(model: str, mode: str, cache_dir: str | None, batch: bool,
     d = json.loads(r.stdout.strip().splitlines()[-1])
     return {"wait_before_first_result_s": d["t_first_result"] - t0, "interpreter_start_s": d["t_start"] - t0,
             "import_s": d["import_s"], "first_run_s": d["first_run_s"], "first_batch_s": d["first_batch_s"],
-            "process_wall_s": wall, **({"llvm_of_run_kernel": d["llvm"]} if d.get("llvm") else {})}
+            "process_wall_s": wall, "aot": d.get("aot", False),
+            **({"llvm_of_run_kernel": d["llvm"]} if d.get("llvm") else {})}
 
 
 def median_process(runs: list[dict]) -> dict:
@@ -85,6 +88,14 @@ def _first_runs(bm, quick: bool) -> dict:
         d["cold"] = first_run_process(bm.name, bm.mode, cache, batch=True, llvm=True)
         d["warm"] = median_process([first_run_process(bm.name, bm.mode, cache, batch=True) for _ in range(3)])
         d["warm"]["cache"] = "the one the cold process filled"
+    from beetleleg_gen.aot import aot_path
+    from beetleleg_gen.kernels import get_model
+
+    if aot_path(get_model(bm.name)).exists():
+        with tempfile.TemporaryDirectory(prefix="bench-numba-cache-") as cache:
+            d["cold_aot"] = first_run_process(bm.name, bm.mode, cache, batch=False, aot=True)
+    else:
+        d["cold_aot"] = {"skipped_because": "no ahead-of-time run kernel built (python -m beetleleg_gen.warm)"}
     return d
 
 
@@ -104,7 +115,8 @@ def global_goals(report: dict) -> None:
     """The goals on the one-time costs (the slowest model counts), and a note where one is missed."""
     ot = report.get("one_time") or {}
     goals = {}
-    for name, kind in (("warm_second_process_s", "warm"), ("cold_first_run_s", "cold")):
+    for name, kind in (("warm_second_process_s", "warm"), ("cold_first_run_s", "cold"),
+                       ("cold_first_run_aot_s", "cold_aot")):
         vals = [e[kind]["wait_before_first_result_s"] for e in ot.get("models", {}).values()
                 if "wait_before_first_result_s" in (e.get(kind) or {})]
         target = GOALS[name]

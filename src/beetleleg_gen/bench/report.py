@@ -206,16 +206,19 @@ def _one_time_lines(ot: dict) -> list[str]:
                     f"skipped ({d.get('skipped_because')})"))
     lines.append(f"  python interpreter start alone: {fmt(ot.get('python_startup_s'), '.2f')} s")
     for name, dm in ot.get("models", {}).items():
-        for kind in ("cold", "warm"):
+        for kind in ("cold", "warm", "cold_aot"):
             e = dm.get(kind) or {}
+            label = {"cold_aot": "cold numba cache, ahead-of-time run"}.get(kind, f"{kind} numba cache")
+            if kind == "cold_aot" and "wait_before_first_result_s" in e and not e.get("aot"):
+                label += " (not taken: JIT)"
             if "wait_before_first_result_s" in e:
-                lines.append(f"  {name:<10} {kind} numba cache: first result "
+                lines.append(f"  {name:<10} {label}: first result "
                              f"{e['wait_before_first_result_s']:.2f} s "
                              f"after launch (imports {e['import_s']:.2f} s, first run {e['first_run_s']:.2f} s"
                              + (f"; then first batch call {e['first_batch_s']:.2f} s" if e.get("first_batch_s")
                                 is not None else "") + ")")
             elif e:
-                lines.append(f"  {name:<10} {kind} numba cache: {e.get('skipped_because') or e.get('error')}")
+                lines.append(f"  {name:<10} {label}: {e.get('skipped_because') or e.get('error')}")
     return lines
 
 
