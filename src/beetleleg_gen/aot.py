@@ -4,7 +4,7 @@ A first run in a fresh process otherwise waits for numba to compile ``run`` (its
 3.5-4 s two-link and 8-10 s three-link on a 2-core machine), or to load it from numba's cache. The
 extension that :func:`build` writes with ``numba.pycc`` -- the same generated function, compiled by the
 same numba and LLVM for this machine's CPU, without fast-math -- is imported in a fraction of a second and
-computes the same bits. :meth:`beetleleg_gen.kernels.Model.run_kernel` takes it for single runs when it
+computes the same bits. :meth:`beetleleg_gen.kernels.Model.single_run_kernel` takes it for single runs when it
 was built for the module's exact inputs (its name carries ``INPUTS_SHA256``, which covers the spec, the
 templates and the solver sources); any other module, or arguments it was not compiled for, run on the JIT
 kernel. ``python -m beetleleg_gen.warm`` builds it for the shipped models (``numba.pycc`` needs a C
